@@ -1,0 +1,33 @@
+# SKF 6205 deep-groove ball bearing: the drive-end bearing (6205-2RS JEM) of the Case Western
+# Reserve University (CWRU) bearing data set. SI units: m, kg, Pa, kg/m^3.
+# Note for editors: PyYAML reads exponent notation as a number only with a dot and a signed
+# exponent (7.94e-3, 207.0e+9); 207e9 would be a string and is rejected.
+name: SKF 6205
+source: >-
+  Catalogue values: bore 25 mm, outside diameter 52 mm, width 15 mm (SKF catalogue, 6205).
+  Z = 9, ball diameter 0.3126 in (7.94 mm) and pitch diameter 1.537 in (39.04 mm): CWRU
+  Bearing Data Center, bearing information page (Z from its BPFO multiplier 3.5848).
+  Derived, not published: raceway diameters d_i, d_o = d_pitch -/+ (D_w + P_d / 2) with an
+  assumed diametral clearance P_d = 15 um (inside the ISO 5753-1 Normal group for this bore);
+  groove radii from the standard conformities f_i = r_i / D_w = 0.52 and f_o = 0.53
+  (Harris & Kotzalas, ch. 2). Material: generic bearing steel (AISI 52100).
+configuration: radial
+rolling_element:
+  kind: ball
+  count: 9                      # Z (CWRU)
+  diameter: 7.94e-3             # D_w (m), 0.3126 in (CWRU)
+inner_ring:
+  raceway_diameter: 31.0925e-3  # d_i = 39.04 - 7.94 - 0.0075 mm (derived)
+  groove_radius: 4.1288e-3      # r_i = 0.52 D_w (derived, standard conformity)
+  width: 15.0e-3                # B (m), catalogue
+  rim_diameter: 25.0e-3         # bore d (m), catalogue
+  # mass: default, the steel ring alone; set ring plus shaft share for a real rig.
+outer_ring:
+  raceway_diameter: 46.9875e-3  # d_o = 39.04 + 7.94 + 0.0075 mm (derived); P_d = 15 um
+  groove_radius: 4.2082e-3      # r_o = 0.53 D_w (derived, standard conformity)
+  width: 15.0e-3                # B (m), catalogue
+  rim_diameter: 52.0e-3         # outside diameter D (m), catalogue
+material:                       # AISI 52100 bearing steel, typical values
+  elastic_modulus: 208.0e+9     # E (Pa)
+  poisson_ratio: 0.3            # nu
+  density: 7810.0               # rho (kg/m^3)

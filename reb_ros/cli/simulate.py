@@ -1,0 +1,221 @@
+"""
+Simulate a bearing offline and record a rosbag2 MCAP bag.
+
+Example: ``reb simulate er16k --duration 3 --damage outer:width=0.0847,depth=0.13e-3
+--out bags/outer``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import math
+from pathlib import Path
+import shlex
+import sys
+import time
+
+from ..errors import ModelError, RebError
+from ..model.build import Defect
+from ..sim.simulator import constant, Profile, RunConfig, Simulator
+
+RPM = math.pi / 30.0
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    """Add the arguments of ``reb simulate``."""
+    parser.add_argument('bearing', help='bundled bearing name (er16k, ...) or a YAML path')
+    parser.add_argument('--duration', type=float, required=True,
+                        help='simulated time (s)')
+    parser.add_argument('--speed-rpm', type=float, default=200.0,
+                        help='inner-ring speed (rpm, default 200); 0 is the static case')
+    parser.add_argument('--radial-load', type=float, default=1600.0,
+                        help='radial force on the inner ring along -y (N, default 1600)')
+    parser.add_argument('--axial-load', type=float, default=0.0,
+                        help='axial force on the inner ring along +z (N, default 0)')
+    parser.add_argument('--speed-profile', metavar='CSV',
+                        help='piecewise-linear speed: rows "t_s,speed_rpm" (overrides '
+                             '--speed-rpm)')
+    parser.add_argument('--load-profile', metavar='CSV',
+                        help='piecewise-linear load: rows "t_s,fx,fy,fz,mx,my,mz" (N, N m; '
+                             'overrides --radial-load/--axial-load)')
+    parser.add_argument('--damage', action='append', default=[], metavar='SPEC',
+                        help='SITE:width=RAD,depth=M[,position=RAD][,kind=spall|debris]; SITE '
+                             'is outer, inner or ball<k>; repeat for several defects')
+    parser.add_argument('--sample-rate-hz', type=float, default=10240.0,
+                        help='output sample rate (Hz, default 10240)')
+    parser.add_argument('--sensor', choices=('inner', 'outer'), default='inner',
+                        help='body whose acceleration is /vibration (default inner ring)')
+    parser.add_argument('--block', type=int, default=1024,
+                        help='samples per compiled call (default 1024)')
+    parser.add_argument('--out', required=True, help='bag directory to create')
+    parser.add_argument('--quiet', action='store_true', help='no progress bar')
+
+
+def parse_damage(text: str) -> Defect:
+    """Parse ``SITE:width=RAD,depth=M[,position=RAD][,kind=spall|debris]``."""
+    site, sep, rest = text.partition(':')
+    site = site.strip()
+    if not sep or not rest:
+        raise ModelError(f'--damage {text!r}: expected SITE:width=RAD,depth=M[,position=RAD].')
+    values: dict[str, str] = {}
+    for item in rest.split(','):
+        key, eq, value = item.partition('=')
+        if not eq:
+            raise ModelError(f'--damage {text!r}: item {item!r} is not key=value.')
+        values[key.strip()] = value.strip()
+    allowed = {'width', 'depth', 'position', 'kind'}
+    unknown = sorted(set(values) - allowed)
+    if unknown:
+        raise ModelError(f'--damage {text!r}: unknown key {unknown[0]!r} (allowed: '
+                         f'{", ".join(sorted(allowed))}).')
+    for key in ('width', 'depth'):
+        if key not in values:
+            raise ModelError(f'--damage {text!r}: missing {key}=.')
+    nums = {}
+    for key in ('width', 'depth', 'position'):
+        if key in values:
+            try:
+                nums[key] = float(values[key])
+            except ValueError:
+                raise ModelError(f'--damage {text!r}: {key}={values[key]!r} is not a '
+                                 'number.') from None
+            if not math.isfinite(nums[key]):
+                raise ModelError(f'--damage {text!r}: {key}={values[key]!r} is not finite.')
+    if nums['depth'] <= 0.0:
+        raise ModelError(f'--damage {text!r}: depth={nums["depth"]!r} m must be positive (use '
+                         'kind=debris for raised material).')
+    kind = values.get('kind', 'spall')
+    if kind not in ('spall', 'debris'):
+        raise ModelError(f'--damage {text!r}: kind={kind!r} must be spall or debris.')
+    depth = nums['depth'] if kind == 'spall' else -nums['depth']
+    return Defect(site=site, width=nums['width'], depth=depth,
+                  position=nums.get('position', -0.5 * math.pi))
+
+
+def _read_csv(path: str, width: int, option: str) -> tuple[list, list]:
+    try:
+        with open(path, newline='') as f:
+            rows = [r for r in csv.reader(f) if r and not r[0].lstrip().startswith('#')]
+    except OSError as exc:
+        raise ModelError(f'{option} {path!r}: cannot be read ({exc.strerror}).') from None
+    times, values = [], []
+    for n, row in enumerate(rows, 1):
+        try:
+            nums = [float(x) for x in row]
+        except ValueError:
+            if n == 1:
+                continue  # header line
+            raise ModelError(f'{option} {path!r} line {n}: {row!r} is not numeric.') from None
+        if len(nums) != width + 1:
+            raise ModelError(f'{option} {path!r} line {n}: expected {width + 1} columns, got '
+                             f'{len(nums)}.')
+        times.append(nums[0])
+        values.append(tuple(nums[1:]))
+    if not times:
+        raise ModelError(f'{option} {path!r}: no data rows.')
+    return times, values
+
+
+def _check_number(name: str, value: float, allow_zero: bool = True) -> None:
+    if not math.isfinite(value):
+        raise ModelError(f'{name}={value!r} is not a finite number.')
+    if value < 0.0 or (value == 0.0 and not allow_zero):
+        raise ModelError(f'{name}={value!r} must be {"non-negative" if allow_zero else "positive"}.')
+
+
+def run_config(args: argparse.Namespace) -> RunConfig:
+    """Build the RunConfig of the command line."""
+    _check_number('--duration', args.duration, allow_zero=False)
+    _check_number('--speed-rpm', args.speed_rpm)
+    _check_number('--sample-rate-hz', args.sample_rate_hz, allow_zero=False)
+    for name, value in (('--radial-load', args.radial_load), ('--axial-load', args.axial_load)):
+        if not math.isfinite(value):
+            raise ModelError(f'{name}={value!r} is not a finite number.')
+    if args.speed_profile:
+        t, v = _read_csv(args.speed_profile, 1, '--speed-profile')
+        speed = Profile(tuple(t), tuple((row[0] * RPM,) for row in v))
+    else:
+        speed = constant(args.speed_rpm * RPM)
+    if args.load_profile:
+        t, v = _read_csv(args.load_profile, 6, '--load-profile')
+        load = Profile(tuple(t), tuple(v))
+    else:
+        load = constant([0.0, -args.radial_load, args.axial_load, 0.0, 0.0, 0.0], 6)
+    defects = tuple(parse_damage(d) for d in args.damage)
+    return RunConfig(speed=speed, load=load, sample_rate=args.sample_rate_hz, defects=defects,
+                     sensor=args.sensor)
+
+
+class Progress:
+    """A one-line progress bar on stderr."""
+
+    def __init__(self, total: float, enabled: bool) -> None:
+        self.total = total
+        self.enabled = enabled and total > 0
+        self.start = time.monotonic()
+
+    def update(self, done: float) -> None:
+        """Redraw the bar for ``done`` simulated seconds."""
+        if not self.enabled:
+            return
+        frac = min(1.0, done / self.total)
+        wall = time.monotonic() - self.start
+        rtf = done / wall if wall > 0 else 0.0
+        bar = '#' * int(30 * frac)
+        eta = (self.total - done) / rtf if rtf > 0 else float('inf')
+        sys.stderr.write(f'\r[{bar:<30}] {100 * frac:5.1f}%  t={done:.3f}/{self.total:g} s  '
+                         f'real-time factor {rtf:.3f}  eta {eta:5.0f} s ')
+        sys.stderr.flush()
+
+    def finish(self) -> None:
+        """End the bar's line."""
+        if self.enabled:
+            sys.stderr.write('\n')
+
+
+def run(args: argparse.Namespace) -> int:
+    """Run ``reb simulate``."""
+    from ..io import BagWriter
+    from ..spec import dump_spec, load_spec
+
+    spec = load_spec(args.bearing)
+    config = run_config(args)
+    out = Path(args.out)
+    sim = Simulator(spec, config)
+    n_total = int(round(args.duration * config.sample_rate))
+    block = max(1, int(args.block))
+    metadata = {
+        'reb.spec': dump_spec(spec),
+        'reb.command_line': shlex.join(['reb', 'simulate', *sys.argv[2:]])
+        if len(sys.argv) > 1 and sys.argv[1] == 'simulate' else shlex.join(sys.argv),
+        'reb.fidelity': 'full',
+        'reb.sample_rate_hz': repr(config.sample_rate),
+        'reb.sensor': config.sensor,
+        'reb.damage': ';'.join(args.damage),
+        'reb.solver': f'rk4 h={sim.h:.6e} s',
+    }
+    progress = Progress(args.duration, not args.quiet)
+    wall0 = time.monotonic()
+    done = 0
+    with BagWriter(out, metadata=metadata, z=spec.rolling_element.count) as writer:
+        try:
+            while done < n_total:
+                n = min(block, n_total - done)
+                try:
+                    data = sim.advance(n)
+                except RebError as exc:
+                    part = getattr(exc, 'partial_block', None)
+                    if part is not None and part.n:
+                        writer.write_block(part)
+                    raise
+                writer.write_block(data)
+                done += n
+                progress.update(done / config.sample_rate)
+        finally:
+            progress.finish()
+    wall = time.monotonic() - wall0
+    sim_s = done / config.sample_rate
+    print(f'wrote {out} ({sim_s:g} s simulated in {wall:.1f} s wall, real-time factor '
+          f'{sim_s / wall:.3f}, step {sim.h:.3e} s)')
+    return 0

@@ -1,0 +1,28 @@
+"""
+Error classes of reb_ros: one per area, each message a full sentence naming key, value, reason.
+"""
+
+
+class RebError(Exception):
+    """Base class of every error raised by reb_ros."""
+
+
+class SpecError(RebError):
+    """A bearing specification is malformed or physically impossible."""
+
+
+class ModelError(RebError):
+    """A model cannot be built from a (valid) specification, or a command is invalid."""
+
+
+class IntegrationError(RebError):
+    """The time integration failed (non-finite state, excessive penetration)."""
+
+    def __init__(self, message: str, time: float = float('nan'), where: str = '') -> None:
+        super().__init__(message)
+        self.time = time
+        self.where = where
+
+
+class BagError(RebError):
+    """A bag cannot be written or read."""

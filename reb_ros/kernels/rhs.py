@@ -1,0 +1,487 @@
+"""
+Right-hand side of the multi-body bearing model: pure functions on arrays, no allocation.
+
+Bodies (outer ring, inner ring, cage, z balls) are rigid with 6 DOF, state per body
+[r, q, v, omega_body] (see :mod:`layout`). Newton-Euler equations in the body frame (Euler's
+equations for principal inertias), quaternion kinematics q_dot = q (x) (0, omega) / 2.
+
+Contacts (paper section 2.1):
+
+* ball-race: Hertz point contact, deflection from the distance between the ball centre and the
+  groove curvature centre (eq. 3), series stiffness of eq. 2 is not used in the dynamics (each
+  race contact is its own spring; eq. 2 is used by the static start), hysteretic damping of
+  eq. 1 with a floor on the impact velocity, local damage by eq. 10;
+* traction, eq. 4-5: mu = tau_e / p sinh^-1(eta_0 exp(alpha p) du / (h_c tau_e)) with the
+  Hamrock-Dowson central film thickness h_c, applied at the contact point (so rolling and
+  drilling moments follow), plus a drilling (spin) moment 3 mu Q a E(m) / 8 (Harris &
+  Kotzalas, Advanced Concepts, eq. 7.13 for the spinning friction of an elliptical contact);
+* ball-pocket: Hertz contact of the ball with the cylindrical pocket wall, lubricated friction;
+* cage-ring: the gap spring of eq. 7-8 between the centres;
+* housing: rigid, or eq. 9 with a 6x6 stiffness and damping on the outer ring.
+"""
+
+import math
+
+from ._jit import jit
+from .layout import (
+    B_BALL0, B_CAGE, B_IN, B_OUT, DM_BALL, DM_DEPTH, DM_HALF, DM_POS, DM_SITE, NB, P_AI,
+    P_AO, P_ALPHA, P_CA, P_CEFAC, P_CGD, P_CR, P_D, P_DRIVE, P_EEI, P_EEO, P_ETA0, P_FRIC,
+    P_G, P_GUIDE, P_HCI, P_HCO, P_INFREE, P_KA, P_KI, P_KO, P_KP, P_KR, P_MUC, P_MUMAX,
+    P_NDMG, P_OFIX, P_PCLR, P_PFAC, P_PMI, P_PMO, P_RCI, P_RCO, P_RGI, P_RGO, P_TAUE,
+    P_UFLOOR, P_VIMP, P_VSLIP, P_Z, P_ZCI, P_ZCO, S_Q, S_R, S_V, S_W, SITE_BALL, SITE_INNER,
+    SITE_OUTER,
+)
+
+
+@jit
+def quat_to_rot(y, o, rot, b):
+    """Write the rotation matrix (body to bearing frame) of the unit quaternion y[o:o+4]."""
+    w, x, yy, z = y[o], y[o + 1], y[o + 2], y[o + 3]
+    s = 1.0 / (w * w + x * x + yy * yy + z * z)
+    rot[b, 0, 0] = 1.0 - 2.0 * s * (yy * yy + z * z)
+    rot[b, 0, 1] = 2.0 * s * (x * yy - z * w)
+    rot[b, 0, 2] = 2.0 * s * (x * z + yy * w)
+    rot[b, 1, 0] = 2.0 * s * (x * yy + z * w)
+    rot[b, 1, 1] = 1.0 - 2.0 * s * (x * x + z * z)
+    rot[b, 1, 2] = 2.0 * s * (yy * z - x * w)
+    rot[b, 2, 0] = 2.0 * s * (x * z - yy * w)
+    rot[b, 2, 1] = 2.0 * s * (yy * z + x * w)
+    rot[b, 2, 2] = 1.0 - 2.0 * s * (x * x + yy * yy)
+
+
+@jit
+def interp_pl(t, ts, vs, col):
+    """Piecewise-linear profile value and slope at t (held constant outside the table)."""
+    n = ts.shape[0]
+    if n == 1 or t <= ts[0]:
+        return vs[0, col], 0.0
+    if t >= ts[n - 1]:
+        return vs[n - 1, col], 0.0
+    lo, hi = 0, n - 1
+    while hi - lo > 1:
+        mid = (lo + hi) // 2
+        if ts[mid] <= t:
+            lo = mid
+        else:
+            hi = mid
+    dt = ts[hi] - ts[lo]
+    slope = (vs[hi, col] - vs[lo, col]) / dt
+    return vs[lo, col] + slope * (t - ts[lo]), slope
+
+
+@jit
+def spall_profile(dist, half, depth):
+    """
+    Depth of a defect at angular distance ``dist`` from its centre (paper eq. 10, Fig. 6).
+
+    Two cubic Hermite curves (Kulkarni & Sahasrabudhe, the paper's ref. [21]) meet at the
+    centre: depth * (1 - 3 u^2 + 2 u^3), u = |dist| / half, zero slope at the edges and at the
+    bottom. ``depth`` > 0 removes material (spall), < 0 adds it (debris).
+    """
+    u = abs(dist) / half
+    if u >= 1.0:
+        return 0.0
+    return depth * (1.0 - u * u * (3.0 - 2.0 * u))
+
+
+@jit
+def wrap_angle(a):
+    """Wrap an angle to (-pi, pi]."""
+    return a - 2.0 * math.pi * math.floor((a + math.pi) / (2.0 * math.pi))
+
+
+@jit
+def ring_damage(dmg, ndmg, site, theta):
+    """Sum of the depths of the defects of a race at ring-frame azimuth theta (m)."""
+    h = 0.0
+    for k in range(ndmg):
+        if int(dmg[k, DM_SITE]) == site:
+            h += spall_profile(wrap_angle(theta - dmg[k, DM_POS]), dmg[k, DM_HALF],
+                               dmg[k, DM_DEPTH])
+    return h
+
+
+@jit
+def ball_damage(dmg, ndmg, j, ux, uy, uz):
+    """Depth of the defects of ball j at the body-frame surface direction (ux, uy, uz) (m)."""
+    h = 0.0
+    for k in range(ndmg):
+        if int(dmg[k, DM_SITE]) == SITE_BALL and int(dmg[k, DM_BALL]) == j:
+            c = math.cos(dmg[k, DM_POS]) * ux + math.sin(dmg[k, DM_POS]) * uy
+            c = min(1.0, max(-1.0, c))
+            h += spall_profile(math.acos(c), dmg[k, DM_HALF], dmg[k, DM_DEPTH])
+    return h
+
+
+@jit
+def traction_coefficient(slip, q, p_mean, h_c, par):
+    """
+    Eyring traction of eq. 5 per unit slip: returns mu / slip (s/m) for slip >= 0.
+
+    mu = tau_e / p sinh^-1(du / v_ref), v_ref = h_c tau_e / (eta_0 exp(alpha p)); v_ref is
+    floored at ``P_VSLIP`` (the physical value, ~1e-8 m/s, is far stiffer than any explicit
+    step can follow, NOTES-NUMERICS) and tau_e / p at ``P_MUMAX``.
+    """
+    mu_a = min(par[P_TAUE] / p_mean, par[P_MUMAX])
+    eta = par[P_ETA0] * math.exp(min(par[P_ALPHA] * p_mean, 60.0))
+    v_ref = max(h_c * par[P_TAUE] / eta, par[P_VSLIP])
+    x = slip / v_ref
+    if x < 1e-6:
+        return mu_a / v_ref
+    return mu_a * math.asinh(x) / slip
+
+
+@jit
+def rhs(t, y, dy, par, mass, inertia, kh, ch, dmg, sp_t, sp_v, ld_t, ld_v, vimp, diag,
+        rot, frc, mom, wg):
+    """
+    Time derivative dy of the state y at time t; fills ``diag`` with contact data.
+
+    Parameters
+    ----------
+    t : float (s). y, dy : (13 (3 + z),) state and derivative.
+    par : (N_PAR,) scalars, see layout. mass : (nbody,) kg. inertia : (nbody, 3) principal
+    moments in the body frame (kg m^2). kh, ch : (6, 6) housing stiffness and damping.
+    dmg : (ndmg, N_DM) defect table. sp_t, sp_v : speed profile (s, rad/s as (m, 1)).
+    ld_t, ld_v : load profile (s; (k, 6) force N and moment N m on the inner ring).
+    vimp : (2, 3 z) impact velocity and open flag per contact (inner, outer, pocket).
+    diag : (9 z + 1,) out: deflections, deflection rates, loads of the 3 z contacts, torque.
+    rot, frc, mom, wg : (nbody, 3, 3), (nbody, 3), (nbody, 3), (nbody, 3) work arrays.
+
+    Returns
+    -------
+    int : 0.
+    """
+    z = int(par[P_Z])
+    nbody = 3 + z
+    d_ball = par[P_D]
+    r_ball = 0.5 * d_ball
+    ndmg = int(par[P_NDMG])
+    fric = par[P_FRIC]
+    for b in range(nbody):
+        quat_to_rot(y, b * NB + S_Q, rot, b)
+        for k in range(3):
+            frc[b, k] = 0.0
+            mom[b, k] = 0.0
+        frc[b, 1] -= mass[b] * par[P_G]
+
+    omega_in, domega_in = interp_pl(t, sp_t, sp_v, 0)
+    oi = B_IN * NB
+    if par[P_DRIVE] > 0.5:
+        y[oi + S_W + 2] = omega_in
+
+    # Global angular velocities.
+    for b in range(nbody):
+        o = b * NB + S_W
+        for k in range(3):
+            wg[b, k] = rot[b, k, 0] * y[o] + rot[b, k, 1] * y[o + 1] + rot[b, k, 2] * y[o + 2]
+
+    # External load on the inner ring.
+    for k in range(3):
+        fv, _ = interp_pl(t, ld_t, ld_v, k)
+        frc[B_IN, k] += fv
+        mv, _ = interp_pl(t, ld_t, ld_v, 3 + k)
+        mom[B_IN, k] += mv
+
+    # ---------------------------------------------------------------- ball-race contacts
+    for j in range(z):
+        bj = B_BALL0 + j
+        ob = bj * NB
+        px, py, pz = y[ob + S_R], y[ob + S_R + 1], y[ob + S_R + 2]
+        vbx, vby, vbz = y[ob + S_V], y[ob + S_V + 1], y[ob + S_V + 2]
+        for race in range(2):
+            ring = B_IN if race == 0 else B_OUT
+            orr = ring * NB
+            if race == 0:
+                r_c, r_g, z_c, k_n = par[P_RCI], par[P_RGI], par[P_ZCI], par[P_KI]
+            else:
+                r_c, r_g, z_c, k_n = par[P_RCO], par[P_RGO], par[P_ZCO], par[P_KO]
+            dxg = px - y[orr + S_R]
+            dyg = py - y[orr + S_R + 1]
+            dzg = pz - y[orr + S_R + 2]
+            # Ball centre in the ring frame.
+            lx = rot[ring, 0, 0] * dxg + rot[ring, 1, 0] * dyg + rot[ring, 2, 0] * dzg
+            ly = rot[ring, 0, 1] * dxg + rot[ring, 1, 1] * dyg + rot[ring, 2, 1] * dzg
+            lz = rot[ring, 0, 2] * dxg + rot[ring, 1, 2] * dyg + rot[ring, 2, 2] * dzg
+            rho = math.sqrt(lx * lx + ly * ly)
+            erx, ery = lx / rho, ly / rho
+            d_rho = rho - r_c
+            d_z = lz - z_c
+            r_psi = math.sqrt(d_rho * d_rho + d_z * d_z)
+            delta = r_psi + r_ball - r_g                       # eq. 3
+            nlx, nly, nlz = d_rho * erx / r_psi, d_rho * ery / r_psi, d_z / r_psi
+            nx = rot[ring, 0, 0] * nlx + rot[ring, 0, 1] * nly + rot[ring, 0, 2] * nlz
+            ny = rot[ring, 1, 0] * nlx + rot[ring, 1, 1] * nly + rot[ring, 1, 2] * nlz
+            nz = rot[ring, 2, 0] * nlx + rot[ring, 2, 1] * nly + rot[ring, 2, 2] * nlz
+            if ndmg > 0:
+                site = SITE_INNER if race == 0 else SITE_OUTER
+                h = ring_damage(dmg, ndmg, site, math.atan2(ly, lx))
+                # Ball defect at the contact direction n, in the ball frame.
+                ux = rot[bj, 0, 0] * nx + rot[bj, 1, 0] * ny + rot[bj, 2, 0] * nz
+                uy = rot[bj, 0, 1] * nx + rot[bj, 1, 1] * ny + rot[bj, 2, 1] * nz
+                uz = rot[bj, 0, 2] * nx + rot[bj, 1, 2] * ny + rot[bj, 2, 2] * nz
+                h += ball_damage(dmg, ndmg, j, ux, uy, uz)
+                delta -= h                                      # eq. 10
+            # Contact point (on the ball surface) relative to the ball and ring centres.
+            cbx, cby, cbz = r_ball * nx, r_ball * ny, r_ball * nz
+            crx, cry, crz = dxg + cbx, dyg + cby, dzg + cbz
+            # Velocity of the groove-centre material point: rate of r_psi along n.
+            gx = rot[ring, 0, 0] * r_c * erx + rot[ring, 0, 1] * r_c * ery + rot[ring, 0, 2] * z_c
+            gy = rot[ring, 1, 0] * r_c * erx + rot[ring, 1, 1] * r_c * ery + rot[ring, 1, 2] * z_c
+            gz = rot[ring, 2, 0] * r_c * erx + rot[ring, 2, 1] * r_c * ery + rot[ring, 2, 2] * z_c
+            vgx = y[orr + S_V] + wg[ring, 1] * gz - wg[ring, 2] * gy
+            vgy = y[orr + S_V + 1] + wg[ring, 2] * gx - wg[ring, 0] * gz
+            vgz = y[orr + S_V + 2] + wg[ring, 0] * gy - wg[ring, 1] * gx
+            ddelta = (vbx - vgx) * nx + (vby - vgy) * ny + (vbz - vgz) * nz
+            ic = race * z + j
+            diag[ic] = delta
+            diag[3 * z + ic] = ddelta
+            if delta > 0.0:
+                elastic = k_n * delta * math.sqrt(delta)
+                q = elastic * (1.0 + par[P_CEFAC] * ddelta / max(vimp[0, ic], par[P_VIMP]))
+                if q < 0.0:
+                    q = 0.0
+            else:
+                q = 0.0
+            diag[6 * z + ic] = q
+            if q <= 0.0:
+                continue
+            fbx, fby, fbz = -q * nx, -q * ny, -q * nz
+            mbx, mby, mbz = 0.0, 0.0, 0.0
+            if fric > 0.5:
+                # Surface velocities at the contact point.
+                wbx, wby, wbz = wg[bj, 0], wg[bj, 1], wg[bj, 2]
+                ubx = vbx + wby * cbz - wbz * cby
+                uby = vby + wbz * cbx - wbx * cbz
+                ubz = vbz + wbx * cby - wby * cbx
+                wrx, wry, wrz = wg[ring, 0], wg[ring, 1], wg[ring, 2]
+                urx = y[orr + S_V] + wry * crz - wrz * cry
+                ury = y[orr + S_V + 1] + wrz * crx - wrx * crz
+                urz = y[orr + S_V + 2] + wrx * cry - wry * crx
+                sx, sy, sz = ubx - urx, uby - ury, ubz - urz
+                sn = sx * nx + sy * ny + sz * nz
+                sx, sy, sz = sx - sn * nx, sy - sn * ny, sz - sn * nz
+                slip = math.sqrt(sx * sx + sy * sy + sz * sz)
+                # Rolling speed: mean surface speed relative to the contact point, which
+                # moves with the ball centre (U of eq. 5).
+                ax_ = 0.5 * (ubx + urx) - vbx
+                ay_ = 0.5 * (uby + ury) - vby
+                az_ = 0.5 * (ubz + urz) - vbz
+                an = ax_ * nx + ay_ * ny + az_ * nz
+                ax_, ay_, az_ = ax_ - an * nx, ay_ - an * ny, az_ - an * nz
+                u_roll = max(math.sqrt(ax_ * ax_ + ay_ * ay_ + az_ * az_), par[P_UFLOOR])
+                q13 = q ** (1.0 / 3.0)
+                if race == 0:
+                    h_c = par[P_HCI] * u_roll ** 0.67 * q ** -0.067
+                    p_mean = par[P_PMI] * q13
+                    a_semi = par[P_AI] * q13
+                    ell_e = par[P_EEI]
+                else:
+                    h_c = par[P_HCO] * u_roll ** 0.67 * q ** -0.067
+                    p_mean = par[P_PMO] * q13
+                    a_semi = par[P_AO] * q13
+                    ell_e = par[P_EEO]
+                mu_per_slip = traction_coefficient(slip, q, p_mean, h_c, par)
+                ft = -mu_per_slip * q                           # eq. 4, per unit slip
+                fbx += ft * sx
+                fby += ft * sy
+                fbz += ft * sz
+                mbx += cby * ft * sz - cbz * ft * sy
+                mby += cbz * ft * sx - cbx * ft * sz
+                mbz += cbx * ft * sy - cby * ft * sx
+                # Drilling moment from the relative spin about the normal.
+                spin = (wbx - wrx) * nx + (wby - wry) * ny + (wbz - wrz) * nz
+                v_spin = abs(spin) * a_semi
+                mu_s = traction_coefficient(v_spin, q, p_mean, h_c, par) * v_spin
+                ms = -0.375 * mu_s * q * a_semi * ell_e
+                if spin < 0.0:
+                    ms = -ms
+                mbx += ms * nx
+                mby += ms * ny
+                mbz += ms * nz
+            frc[bj, 0] += fbx
+            frc[bj, 1] += fby
+            frc[bj, 2] += fbz
+            mom[bj, 0] += mbx
+            mom[bj, 1] += mby
+            mom[bj, 2] += mbz
+            frc[ring, 0] -= fbx
+            frc[ring, 1] -= fby
+            frc[ring, 2] -= fbz
+            # Moment on the ring about its centre: -(c_r x F_b) minus the spin moment part
+            # (which is the ball moment minus c_b x F_b).
+            mom[ring, 0] -= cry * fbz - crz * fby + (mbx - (cby * fbz - cbz * fby))
+            mom[ring, 1] -= crz * fbx - crx * fbz + (mby - (cbz * fbx - cbx * fbz))
+            mom[ring, 2] -= crx * fby - cry * fbx + (mbz - (cbx * fby - cby * fbx))
+
+    # ---------------------------------------------------------------- ball-pocket contacts
+    oc = B_CAGE * NB
+    for j in range(z):
+        bj = B_BALL0 + j
+        ob = bj * NB
+        dxg = y[ob + S_R] - y[oc + S_R]
+        dyg = y[ob + S_R + 1] - y[oc + S_R + 1]
+        dzg = y[ob + S_R + 2] - y[oc + S_R + 2]
+        lx = rot[B_CAGE, 0, 0] * dxg + rot[B_CAGE, 1, 0] * dyg + rot[B_CAGE, 2, 0] * dzg
+        ly = rot[B_CAGE, 0, 1] * dxg + rot[B_CAGE, 1, 1] * dyg + rot[B_CAGE, 2, 1] * dzg
+        lz = rot[B_CAGE, 0, 2] * dxg + rot[B_CAGE, 1, 2] * dyg + rot[B_CAGE, 2, 2] * dzg
+        phi = 2.0 * math.pi * j / z
+        ax_, ay_ = math.cos(phi), math.sin(phi)
+        along = lx * ax_ + ly * ay_
+        wx, wy, wz = lx - along * ax_, ly - along * ay_, lz
+        dist = math.sqrt(wx * wx + wy * wy + wz * wz)
+        ic = 2 * z + j
+        delta = dist - par[P_PCLR]
+        if dist > 0.0:
+            nlx, nly, nlz = wx / dist, wy / dist, wz / dist
+        else:
+            nlx, nly, nlz = 0.0, 0.0, 1.0
+        nx = rot[B_CAGE, 0, 0] * nlx + rot[B_CAGE, 0, 1] * nly + rot[B_CAGE, 0, 2] * nlz
+        ny = rot[B_CAGE, 1, 0] * nlx + rot[B_CAGE, 1, 1] * nly + rot[B_CAGE, 1, 2] * nlz
+        nz = rot[B_CAGE, 2, 0] * nlx + rot[B_CAGE, 2, 1] * nly + rot[B_CAGE, 2, 2] * nlz
+        cbx, cby, cbz = r_ball * nx, r_ball * ny, r_ball * nz
+        ccx, ccy, ccz = dxg + cbx, dyg + cby, dzg + cbz
+        wbx, wby, wbz = wg[bj, 0], wg[bj, 1], wg[bj, 2]
+        wcx, wcy, wcz = wg[B_CAGE, 0], wg[B_CAGE, 1], wg[B_CAGE, 2]
+        ubx = y[ob + S_V] + wby * cbz - wbz * cby
+        uby = y[ob + S_V + 1] + wbz * cbx - wbx * cbz
+        ubz = y[ob + S_V + 2] + wbx * cby - wby * cbx
+        ucx = y[oc + S_V] + wcy * ccz - wcz * ccy
+        ucy = y[oc + S_V + 1] + wcz * ccx - wcx * ccz
+        ucz = y[oc + S_V + 2] + wcx * ccy - wcy * ccx
+        sx, sy, sz = ubx - ucx, uby - ucy, ubz - ucz
+        sn = sx * nx + sy * ny + sz * nz
+        diag[ic] = delta
+        diag[3 * z + ic] = sn
+        if delta <= 0.0:
+            diag[6 * z + ic] = 0.0
+            continue
+        q = par[P_KP] * delta * math.sqrt(delta)
+        q *= 1.0 + par[P_PFAC] * sn / max(vimp[0, ic], par[P_VIMP])
+        if q < 0.0:
+            q = 0.0
+        diag[6 * z + ic] = q
+        fbx, fby, fbz = -q * nx, -q * ny, -q * nz
+        mbx, mby, mbz = 0.0, 0.0, 0.0
+        if fric > 0.5 and par[P_MUC] > 0.0:
+            sx, sy, sz = sx - sn * nx, sy - sn * ny, sz - sn * nz
+            slip = math.sqrt(sx * sx + sy * sy + sz * sz)
+            ft = -par[P_MUC] * q / math.sqrt(slip * slip + par[P_VSLIP] * par[P_VSLIP])
+            fbx += ft * sx
+            fby += ft * sy
+            fbz += ft * sz
+            mbx = cby * ft * sz - cbz * ft * sy
+            mby = cbz * ft * sx - cbx * ft * sz
+            mbz = cbx * ft * sy - cby * ft * sx
+        frc[bj, 0] += fbx
+        frc[bj, 1] += fby
+        frc[bj, 2] += fbz
+        mom[bj, 0] += mbx
+        mom[bj, 1] += mby
+        mom[bj, 2] += mbz
+        frc[B_CAGE, 0] -= fbx
+        frc[B_CAGE, 1] -= fby
+        frc[B_CAGE, 2] -= fbz
+        mom[B_CAGE, 0] -= ccy * fbz - ccz * fby
+        mom[B_CAGE, 1] -= ccz * fbx - ccx * fbz
+        mom[B_CAGE, 2] -= ccx * fby - ccy * fbx
+
+    # ---------------------------------------------------------------- cage-ring gap spring
+    g = int(par[P_GUIDE])
+    og = g * NB
+    dxg = y[oc + S_R] - y[og + S_R]
+    dyg = y[oc + S_R + 1] - y[og + S_R + 1]
+    dzg = y[oc + S_R + 2] - y[og + S_R + 2]
+    dvx = y[oc + S_V] - y[og + S_V]
+    dvy = y[oc + S_V + 1] - y[og + S_V + 1]
+    dvz = y[oc + S_V + 2] - y[og + S_V + 2]
+    lx = rot[g, 0, 0] * dxg + rot[g, 1, 0] * dyg + rot[g, 2, 0] * dzg
+    ly = rot[g, 0, 1] * dxg + rot[g, 1, 1] * dyg + rot[g, 2, 1] * dzg
+    lz = rot[g, 0, 2] * dxg + rot[g, 1, 2] * dyg + rot[g, 2, 2] * dzg
+    fx, fy, fz = 0.0, 0.0, 0.0
+    r_r = math.sqrt(lx * lx + ly * ly)
+    if r_r > par[P_CR]:                                          # eq. 7
+        erx = (rot[g, 0, 0] * lx + rot[g, 0, 1] * ly) / r_r
+        ery = (rot[g, 1, 0] * lx + rot[g, 1, 1] * ly) / r_r
+        erz = (rot[g, 2, 0] * lx + rot[g, 2, 1] * ly) / r_r
+        fr = -par[P_KR] * (r_r - par[P_CR]) - par[P_CGD] * (dvx * erx + dvy * ery + dvz * erz)
+        fx += fr * erx
+        fy += fr * ery
+        fz += fr * erz
+    if abs(lz) > par[P_CA]:                                      # eq. 8
+        eax, eay, eaz = rot[g, 0, 2], rot[g, 1, 2], rot[g, 2, 2]
+        sgn = 1.0 if lz > 0.0 else -1.0
+        fa = -par[P_KA] * (abs(lz) - par[P_CA]) * sgn - par[P_CGD] * (
+            dvx * eax + dvy * eay + dvz * eaz)
+        fx += fa * eax
+        fy += fa * eay
+        fz += fa * eaz
+    frc[B_CAGE, 0] += fx
+    frc[B_CAGE, 1] += fy
+    frc[B_CAGE, 2] += fz
+    frc[g, 0] -= fx
+    frc[g, 1] -= fy
+    frc[g, 2] -= fz
+    # Reaction couple on the ring so the pair of forces carries no net moment (the paper
+    # sets the cage-ring moments to zero; this keeps angular momentum exact).
+    mom[g, 0] -= dyg * fz - dzg * fy
+    mom[g, 1] -= dzg * fx - dxg * fz
+    mom[g, 2] -= dxg * fy - dyg * fx
+
+    # ---------------------------------------------------------------- housing (eq. 9)
+    oo = B_OUT * NB
+    if par[P_OFIX] < 0.5:
+        qw, qx, qy, qz = y[oo + S_Q], y[oo + S_Q + 1], y[oo + S_Q + 2], y[oo + S_Q + 3]
+        if qw < 0.0:
+            qw, qx, qy, qz = -qw, -qx, -qy, -qz
+        sv = math.sqrt(qx * qx + qy * qy + qz * qz)
+        fac = 2.0 * math.atan2(sv, qw) / sv if sv > 1e-12 else 2.0
+        u6 = (y[oo + S_R], y[oo + S_R + 1], y[oo + S_R + 2], fac * qx, fac * qy, fac * qz)
+        v6 = (y[oo + S_V], y[oo + S_V + 1], y[oo + S_V + 2], wg[B_OUT, 0], wg[B_OUT, 1],
+              wg[B_OUT, 2])
+        for r6 in range(6):
+            acc = 0.0
+            for c6 in range(6):
+                acc -= kh[r6, c6] * u6[c6] + ch[r6, c6] * v6[c6]
+            if r6 < 3:
+                frc[B_OUT, r6] += acc
+            else:
+                mom[B_OUT, r6 - 3] += acc
+
+    # ---------------------------------------------------------------- Newton-Euler
+    for b in range(nbody):
+        o = b * NB
+        fixed = (b == B_OUT and par[P_OFIX] > 0.5)
+        if fixed:
+            for k in range(NB):
+                dy[o + k] = 0.0
+            continue
+        held = (b == B_IN and par[P_INFREE] < 0.5)
+        for k in range(3):
+            dy[o + S_R + k] = 0.0 if held else y[o + S_V + k]
+            dy[o + S_V + k] = 0.0 if held else frc[b, k] / mass[b]
+        w1, w2, w3 = y[o + S_W], y[o + S_W + 1], y[o + S_W + 2]
+        qw, qx, qy, qz = y[o + S_Q], y[o + S_Q + 1], y[o + S_Q + 2], y[o + S_Q + 3]
+        dy[o + S_Q] = 0.5 * (-qx * w1 - qy * w2 - qz * w3)
+        dy[o + S_Q + 1] = 0.5 * (qw * w1 + qy * w3 - qz * w2)
+        dy[o + S_Q + 2] = 0.5 * (qw * w2 + qz * w1 - qx * w3)
+        dy[o + S_Q + 3] = 0.5 * (qw * w3 + qx * w2 - qy * w1)
+        # Moment in the body frame.
+        m1 = rot[b, 0, 0] * mom[b, 0] + rot[b, 1, 0] * mom[b, 1] + rot[b, 2, 0] * mom[b, 2]
+        m2 = rot[b, 0, 1] * mom[b, 0] + rot[b, 1, 1] * mom[b, 1] + rot[b, 2, 1] * mom[b, 2]
+        m3 = rot[b, 0, 2] * mom[b, 0] + rot[b, 1, 2] * mom[b, 1] + rot[b, 2, 2] * mom[b, 2]
+        i1, i2, i3 = inertia[b, 0], inertia[b, 1], inertia[b, 2]
+        if held:
+            dy[o + S_W] = 0.0
+            dy[o + S_W + 1] = 0.0
+        else:
+            dy[o + S_W] = (m1 - (i3 - i2) * w2 * w3) / i1
+            dy[o + S_W + 1] = (m2 - (i1 - i3) * w3 * w1) / i2
+        if b == B_IN and par[P_DRIVE] > 0.5:
+            dy[o + S_W + 2] = domega_in
+            diag[9 * z] = i3 * domega_in + (i2 - i1) * w1 * w2 - m3
+        else:
+            dy[o + S_W + 2] = (m3 - (i2 - i1) * w1 * w2) / i3
+            if b == B_IN:
+                diag[9 * z] = 0.0
+    return 0

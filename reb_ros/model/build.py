@@ -1,0 +1,212 @@
+"""
+Build the kernel arrays of the multi-body model from a validated :class:`BearingSpec`.
+
+Nothing here runs per time step. The arrays are grouped in :class:`Model` (a NamedTuple of
+numpy arrays and scalars); the kernels read scalars through the named offsets of
+:mod:`reb_ros.kernels.layout`.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+import math
+from typing import NamedTuple, Sequence
+
+import numpy as np
+
+from ..errors import ModelError
+from ..kernels import layout as L
+from ..spec.schema import BearingSpec
+from . import hertz
+
+G_ACC = 9.80665
+
+
+@dataclass(frozen=True)
+class Defect:
+    """
+    A local defect (paper eq. 10).
+
+    site: ``outer``, ``inner`` or ``ball<k>``; width: angular width psi (rad), on a race
+    measured about the bearing axis, on a ball about its centre; depth: h (m), > 0 a spall,
+    < 0 debris; position: centre angle (rad), on a race in the ring frame from the +x axis,
+    on a ball the azimuth in the ball frame's x-y plane (the ball frame is aligned with the
+    bearing frame at t = 0).
+    """
+
+    site: str
+    width: float
+    depth: float
+    position: float = -0.5 * math.pi
+
+    def row(self, z: int) -> list[float]:
+        """Return the defect-table row for the kernels."""
+        if self.site == 'outer':
+            site, ball = L.SITE_OUTER, 0
+        elif self.site == 'inner':
+            site, ball = L.SITE_INNER, 0
+        elif self.site.startswith('ball') and self.site[4:].isdigit():
+            site, ball = L.SITE_BALL, int(self.site[4:])
+            if ball >= z:
+                raise ModelError(f'Defect site {self.site!r} names ball {ball}, but the bearing '
+                                 f'has balls 0..{z - 1} only.')
+        else:
+            raise ModelError(f'Defect site {self.site!r} is not one of outer, inner, '
+                             'ball<k>.')
+        for key, value in (('width', self.width), ('depth', self.depth),
+                           ('position', self.position)):
+            if not math.isfinite(value):
+                raise ModelError(f'Defect {self.site} {key}={value!r} is not a finite number.')
+        if not 0.0 < self.width < math.pi:
+            raise ModelError(f'Defect {self.site} width={self.width!r} rad must be in (0, pi).')
+        if self.depth == 0.0:
+            raise ModelError(f'Defect {self.site} depth=0 m has no effect; give h > 0 for a '
+                             'spall or h < 0 for debris.')
+        return [site, ball, self.position, 0.5 * self.width, self.depth]
+
+
+class Model(NamedTuple):
+    """Kernel arrays of one bearing model (all float64)."""
+
+    par: np.ndarray        # (N_PAR,)
+    mass: np.ndarray       # (nbody,)
+    inertia: np.ndarray    # (nbody, 3)
+    kh: np.ndarray         # (6, 6)
+    ch: np.ndarray         # (6, 6)
+    dmg: np.ndarray        # (max(ndmg, 1), N_DM)
+    z: int
+    d_pitch: float
+    k_series: float        # eq. 2, for the static start (N/m^1.5)
+
+
+def _annulus_inertia(m: float, r_in: float, r_out: float, width: float) -> tuple:
+    i_p = 0.5 * m * (r_in ** 2 + r_out ** 2)
+    i_t = m * (3.0 * (r_in ** 2 + r_out ** 2) + width ** 2) / 12.0
+    return (i_t, i_t, i_p)
+
+
+def film_constant(c: hertz.PointContact, eta0: float, alpha: float) -> float:
+    """
+    Hamrock-Dowson central film thickness as h_c = C u^0.67 Q^-0.067 (return C).
+
+    H_c = h_c / R_x = 2.69 U^0.67 G^0.53 W^-0.067 (1 - 0.61 exp(-0.73 k)), with
+    U = eta0 u / (E' R_x), G = alpha E', W = Q / (E' R_x^2) (Hamrock & Dowson 1977; Harris &
+    Kotzalas, Essential Concepts, eq. 12.35).
+    """
+    e, rx = c.e_modulus, c.r_x
+    return (2.69 * rx * (alpha * e) ** 0.53 * (1.0 - 0.61 * math.exp(-0.73 * c.kappa))
+            * (eta0 / (e * rx)) ** 0.67 * (e * rx * rx) ** 0.067)
+
+
+def build(spec: BearingSpec, defects: Sequence[Defect] = (), *, sensor: str = 'inner',
+          frictionless: bool = False, drive: str = 'speed',
+          inner_free: bool = True) -> Model:
+    """
+    Build the kernel arrays.
+
+    Parameters
+    ----------
+    spec : the bearing. defects : local damage. sensor : ``inner`` or ``outer`` (the body
+    whose acceleration is the vibration output). frictionless : no traction, no friction,
+    no damping (for conservation checks). drive : ``speed`` (imposed inner-ring speed) or
+    ``free``. inner_free : False holds the inner ring's translations and tilts.
+    """
+    if spec.configuration != 'radial':
+        raise ModelError(f'configuration={spec.configuration!r} is not implemented yet.')
+    re_, ir, orr, mat = spec.rolling_element, spec.inner_ring, spec.outer_ring, spec.material
+    z, d = re_.count, re_.diameter
+    e_steel = hertz.effective_modulus(mat.elastic_modulus, mat.poisson_ratio,
+                                      mat.elastic_modulus, mat.poisson_ratio)
+    d_i, d_o = ir.raceway_diameter, orr.raceway_diameter
+    c_in = hertz.point_contact(2 / d, 2 / d, 2 / d_i, -1 / ir.groove_radius, e_steel)
+    c_out = hertz.point_contact(2 / d, 2 / d, -2 / d_o, -1 / orr.groove_radius, e_steel)
+    cage = spec.cage
+    r_pocket = 0.5 * (d + cage.pocket_clearance)
+    e_cage = hertz.effective_modulus(mat.elastic_modulus, mat.poisson_ratio,
+                                     cage.elastic_modulus, cage.poisson_ratio)
+    c_pocket = hertz.point_contact(2 / d, 2 / d, 0.0, -1 / r_pocket, e_cage)
+    lub = spec.lubricant
+
+    par = np.zeros(L.N_PAR)
+    par[L.P_Z] = z
+    par[L.P_D] = d
+    par[L.P_RGI] = ir.groove_radius
+    par[L.P_RGO] = orr.groove_radius
+    par[L.P_RCI] = 0.5 * d_i + ir.groove_radius
+    par[L.P_RCO] = 0.5 * d_o - orr.groove_radius
+    par[L.P_KI] = c_in.k_n
+    par[L.P_KO] = c_out.k_n
+    par[L.P_KP] = c_pocket.k_n
+    par[L.P_PCLR] = 0.5 * cage.pocket_clearance
+    ce = spec.damping.restitution_coefficient
+    par[L.P_CEFAC] = 0.0 if frictionless else 0.75 * (1.0 - ce * ce)
+    par[L.P_VIMP] = spec.damping.impact_velocity_floor
+    par[L.P_PFAC] = 0.0 if frictionless else cage.pocket_damping_ratio
+    par[L.P_MUC] = cage.friction_coefficient
+    par[L.P_ETA0] = lub.viscosity
+    par[L.P_ALPHA] = lub.pressure_viscosity
+    par[L.P_TAUE] = lub.eyring_stress
+    par[L.P_VSLIP] = lub.slip_velocity_floor
+    par[L.P_UFLOOR] = lub.rolling_speed_floor
+    par[L.P_MUMAX] = lub.max_traction_coefficient
+    par[L.P_HCI] = film_constant(c_in, lub.viscosity, lub.pressure_viscosity)
+    par[L.P_HCO] = film_constant(c_out, lub.viscosity, lub.pressure_viscosity)
+    par[L.P_PMI] = 1.0 / (math.pi * c_in.a_star * c_in.b_star)
+    par[L.P_PMO] = 1.0 / (math.pi * c_out.a_star * c_out.b_star)
+    par[L.P_AI] = c_in.a_star
+    par[L.P_AO] = c_out.a_star
+    par[L.P_EEI] = c_in.ell_e
+    par[L.P_EEO] = c_out.ell_e
+    par[L.P_GUIDE] = L.B_OUT if cage.guidance == 'outer' else L.B_IN
+    par[L.P_CR] = cage.radial_clearance
+    par[L.P_CA] = cage.axial_clearance
+    par[L.P_KR] = cage.radial_stiffness
+    par[L.P_KA] = cage.axial_stiffness
+    par[L.P_CGD] = 0.0 if frictionless else cage.land_damping
+    par[L.P_G] = G_ACC if spec.gravity else 0.0
+    par[L.P_FRIC] = 0.0 if frictionless else 1.0
+    par[L.P_DRIVE] = 1.0 if drive == 'speed' else 0.0
+    par[L.P_OFIX] = 1.0 if spec.housing.kind == 'rigid' else 0.0
+    par[L.P_MAXPEN] = spec.solver.max_penetration
+    if sensor not in ('inner', 'outer'):
+        raise ModelError(f'sensor={sensor!r} must be inner or outer.')
+    par[L.P_SENSOR] = L.B_IN if sensor == 'inner' else L.B_OUT
+    par[L.P_NDMG] = len(defects)
+    par[L.P_INFREE] = 1.0 if inner_free else 0.0
+
+    nbody = 3 + z
+    mass = np.zeros(nbody)
+    inertia = np.zeros((nbody, 3))
+    rho = mat.density
+    w_i = ir.width if ir.width is not None else 1.25 * d
+    bore = ir.rim_diameter if ir.rim_diameter is not None else d_i - 0.8 * d
+    m_i = ir.mass if ir.mass is not None else rho * math.pi / 4 * (d_i ** 2 - bore ** 2) * w_i
+    mass[L.B_IN] = m_i
+    inertia[L.B_IN] = _annulus_inertia(m_i, 0.5 * bore, 0.5 * d_i, w_i)
+    w_o = orr.width if orr.width is not None else 1.25 * d
+    od = orr.rim_diameter if orr.rim_diameter is not None else d_o + 0.8 * d
+    m_o = orr.mass if orr.mass is not None else rho * math.pi / 4 * (od ** 2 - d_o ** 2) * w_o
+    mass[L.B_OUT] = m_o
+    inertia[L.B_OUT] = _annulus_inertia(m_o, 0.5 * d_o, 0.5 * od, w_o)
+    d_pitch = spec.d_pitch
+    t_c, w_c = 0.3 * d, 1.0 * d
+    vol_c = math.pi * d_pitch * t_c * w_c - z * math.pi * r_pocket ** 2 * t_c
+    m_c = cage.mass if cage.mass is not None else cage.density * vol_c
+    mass[L.B_CAGE] = m_c
+    inertia[L.B_CAGE] = _annulus_inertia(m_c, 0.5 * d_pitch - 0.5 * t_c,
+                                         0.5 * d_pitch + 0.5 * t_c, w_c)
+    m_b = re_.mass if re_.mass is not None else rho * math.pi * d ** 3 / 6.0
+    for j in range(z):
+        mass[L.B_BALL0 + j] = m_b
+        inertia[L.B_BALL0 + j] = (0.1 * m_b * d * d,) * 3
+
+    kh = np.zeros((6, 6))
+    ch = np.zeros((6, 6))
+    if spec.housing.kind == 'flexible':
+        kh[:] = np.asarray(spec.housing.stiffness, dtype=float)
+        if spec.housing.damping is not None and not frictionless:
+            ch[:] = np.asarray(spec.housing.damping, dtype=float)
+    rows = [dfc.row(z) for dfc in defects] or [[-1.0, 0.0, 0.0, 1.0, 0.0]]
+    dmg = np.asarray(rows, dtype=float)
+    return Model(par=par, mass=mass, inertia=inertia, kh=kh, ch=ch, dmg=dmg, z=z,
+                 d_pitch=d_pitch, k_series=hertz.series_stiffness(c_in.k_n, c_out.k_n))

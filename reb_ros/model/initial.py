@@ -1,0 +1,133 @@
+"""
+Initial state: quasi-static load distribution, then kinematic (no-slip) velocities.
+
+The static problem (Harris & Kotzalas, Essential Concepts, ch. 7, eq. 7.4-7.20 in vector form):
+find the inner-ring displacement u such that the ball loads Q_j = k_n delta_j^1.5, with k_n
+the series constant of eq. 2 and delta_j the approach of the two groove curvature centres of
+ball j beyond their unloaded distance, balance the applied force. Each ball is then placed on
+the line between its two groove centres where the inner and outer deflections carry the same
+load, so the dynamic run starts without a large transient.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from scipy.optimize import root
+
+from ..errors import ModelError
+from ..kernels import layout as L
+from .build import Model
+
+
+def groove_centres(model: Model, u: np.ndarray, psi: np.ndarray,
+                   u_outer: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """Inner and outer groove-centre positions (z, 3) for ring translations u, u_outer."""
+    par = model.par
+    e = np.stack([np.cos(psi), np.sin(psi), np.zeros_like(psi)], axis=1)
+    ci = par[L.P_RCI] * e + np.array([0.0, 0.0, par[L.P_ZCI]]) + u
+    co = par[L.P_RCO] * e + np.array([0.0, 0.0, par[L.P_ZCO]])
+    if u_outer is not None:
+        co = co + u_outer
+    return ci, co
+
+
+def _ball_loads(model: Model, u: np.ndarray, psi: np.ndarray, u_outer=None):
+    par = model.par
+    ci, co = groove_centres(model, u, psi, u_outer)
+    sep = ci - co
+    dist = np.linalg.norm(sep, axis=1)
+    free = (par[L.P_RGI] - 0.5 * par[L.P_D]) + (par[L.P_RGO] - 0.5 * par[L.P_D])
+    delta = dist - free
+    q = model.k_series * np.clip(delta, 0.0, None) ** 1.5
+    unit = sep / dist[:, None]
+    return q, unit, delta, ci, co
+
+
+def static_displacement(model: Model, force: np.ndarray, psi: np.ndarray,
+                        u_outer: np.ndarray | None = None) -> np.ndarray:
+    """Inner-ring translation (m) that balances ``force`` (N) on the ring, balls at psi."""
+    force = np.asarray(force, dtype=float)
+    if not np.any(force):
+        return np.zeros(3)
+    scale = 1e-5
+
+    def residual(x):
+        q, unit, _, _, _ = _ball_loads(model, x * scale, psi, u_outer)
+        # Force of the balls on the inner ring is -Q along the centre-to-centre unit vector.
+        return (force - (q[:, None] * unit).sum(axis=0)) / max(np.abs(force).max(), 1.0)
+
+    fdir = force / np.linalg.norm(force)
+    best = None
+    for guess in (1.0, 3.0, 0.3, 10.0):
+        sol = root(residual, guess * fdir, method='hybr', options={'xtol': 1e-13})
+        if sol.success and np.max(np.abs(residual(sol.x))) < 1e-9:
+            best = sol.x * scale
+            break
+    if best is None:
+        raise ModelError(f'The static load distribution for the force {force.tolist()} N has '
+                         'no solution (the bearing cannot carry it in this configuration).')
+    return best
+
+
+def initial_state(model: Model, force: np.ndarray, omega: float,
+                  load_azimuth: float | None = None, static: bool = True) -> np.ndarray:
+    """
+    State vector at t = 0.
+
+    Ball 0 sits on the line of action of the radial load (azimuth ``load_azimuth``, default
+    that of the radial part of ``force``, or -y). Cage and balls get the no-slip kinematic
+    velocities of the model's own geometry (paper eq. 13 with d_pitch from the raceways).
+    """
+    par = model.par
+    z = model.z
+    d = par[L.P_D]
+    force = np.asarray(force, dtype=float)
+    if load_azimuth is None:
+        if math.hypot(force[0], force[1]) > 0.0:
+            load_azimuth = math.atan2(force[1], force[0])
+        else:
+            load_azimuth = -0.5 * math.pi
+    psi = load_azimuth + 2.0 * math.pi * np.arange(z) / z
+    total = force + np.array([0.0, -model.mass[L.B_IN] * par[L.P_G], 0.0])
+    u_outer = np.zeros(3)
+    if par[L.P_OFIX] < 0.5 and np.any(model.kh[:3, :3]):
+        u_outer = np.linalg.solve(model.kh[:3, :3], total)
+    u = static_displacement(model, total, psi, u_outer) if static else np.zeros(3)
+    q, unit, delta, ci, co = _ball_loads(model, u, psi, u_outer)
+    # Split the approach between the two contacts so both carry the same load.
+    k_i, k_o = par[L.P_KI], par[L.P_KO]
+    d_out = np.where(delta > 0.0, (q / k_o) ** (2.0 / 3.0), 0.5 * delta)
+    s = (par[L.P_RGO] - 0.5 * d) + d_out
+    balls = co + s[:, None] * unit
+    del k_i
+
+    y = np.zeros(L.NB * (3 + z))
+    for b in range(3 + z):
+        y[b * L.NB + L.S_Q] = 1.0
+    oi = L.B_IN * L.NB
+    y[oi + L.S_R:oi + L.S_R + 3] = u + u_outer
+    y[oi + L.S_W + 2] = omega
+    oo = L.B_OUT * L.NB
+    y[oo + L.S_R:oo + L.S_R + 3] = u_outer
+    gamma = d / model.d_pitch
+    omega_cage = 0.5 * omega * (1.0 - gamma)
+    oc = L.B_CAGE * L.NB
+    half = 0.5 * load_azimuth
+    y[oc + L.S_Q] = math.cos(half)
+    y[oc + L.S_Q + 3] = math.sin(half)
+    y[oc + L.S_W + 2] = omega_cage
+    if par[L.P_GUIDE] == L.B_OUT:
+        y[oc + L.S_R:oc + L.S_R + 3] = u_outer
+    # Ball spin about an axis parallel to z: rolling on both races without slip.
+    d_inner_contact = model.d_pitch - d
+    omega_ball = omega_cage - (omega - omega_cage) * d_inner_contact / d
+    for j in range(z):
+        ob = (L.B_BALL0 + j) * L.NB
+        p = balls[j]
+        y[ob + L.S_R:ob + L.S_R + 3] = p
+        y[ob + L.S_V] = -omega_cage * p[1]
+        y[ob + L.S_V + 1] = omega_cage * p[0]
+        y[ob + L.S_W + 2] = omega_ball
+    return y

@@ -1,0 +1,265 @@
+"""
+Simulator: a stepping object in the shape of scipy's ``OdeSolver`` (state, status, counters).
+
+``advance(n)`` runs one compiled call that integrates n output samples and returns a
+:class:`~reb_ros.samples.SampleBlock`. Commands (speed and load) are applied at block edges by
+replacing the piecewise-linear profiles the kernel reads.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+import math
+from typing import Sequence
+
+import numpy as np
+
+from ..errors import IntegrationError, ModelError
+from ..kernels import layout as L
+from ..kernels.stepper import advance_rk4, evaluate, STATUS_NONFINITE, STATUS_OK
+from ..model.build import build, Defect, Model
+from ..model.initial import initial_state
+from ..samples import SampleBlock
+from ..spec.schema import BearingSpec
+
+
+def _finite(name: str, value: float) -> float:
+    value = float(value)
+    if not math.isfinite(value):
+        raise ModelError(f'{name}={value!r} is not a finite number.')
+    return value
+
+
+@dataclass(frozen=True)
+class Profile:
+    """
+    Piecewise-linear time profile: times (s, increasing) and values (rows).
+
+    Held constant before the first and after the last time.
+    """
+
+    times: tuple
+    values: tuple
+
+    def arrays(self, width: int) -> tuple[np.ndarray, np.ndarray]:
+        """Return (times (m,), values (m, width)) as float64 arrays."""
+        t = np.asarray(self.times, dtype=float).reshape(-1)
+        v = np.asarray(self.values, dtype=float).reshape(len(t), width)
+        return t, v
+
+
+def constant(value, width: int = 1) -> Profile:
+    """A profile that holds one value forever."""
+    return Profile(times=(0.0,), values=(tuple(np.broadcast_to(value, (width,)).tolist()),))
+
+
+def check_profile(name: str, prof: Profile, width: int) -> None:
+    """Raise ModelError naming ``name`` for a malformed profile."""
+    t = np.asarray(prof.times, dtype=float)
+    v = np.asarray(prof.values, dtype=float)
+    if t.ndim != 1 or t.size == 0:
+        raise ModelError(f'{name}: the profile needs at least one time, got {prof.times!r}.')
+    if v.size != t.size * width:
+        raise ModelError(f'{name}: expected {t.size} rows of {width} values, got shape '
+                         f'{v.shape}.')
+    if not (np.all(np.isfinite(t)) and np.all(np.isfinite(v))):
+        raise ModelError(f'{name}: the profile contains NaN or inf.')
+    if np.any(np.diff(t) <= 0.0):
+        raise ModelError(f'{name}: profile times {t.tolist()} must increase strictly.')
+
+
+@dataclass
+class Counters:
+    """Work counters (like OdeSolver's nfev)."""
+
+    steps: int = 0
+    rhs_evaluations: int = 0
+    samples: int = 0
+
+
+@dataclass(frozen=True)
+class RunConfig:
+    """
+    Operating conditions and output settings of a run.
+
+    speed: inner-ring speed profile (rad/s); load: force (N, 3) and moment (N m, 3) on the
+    inner ring, bearing frame. sample_rate (Hz) of the outputs. sensor: inner | outer.
+    """
+
+    speed: Profile = field(default_factory=lambda: constant(200 * math.pi / 30))
+    load: Profile = field(default_factory=lambda: constant([0, -1600.0, 0, 0, 0, 0], 6))
+    sample_rate: float = 10240.0
+    defects: tuple = ()
+    sensor: str = 'inner'
+    frictionless: bool = False
+    drive: str = 'speed'
+    static_start: bool = True
+
+
+class Simulator:
+    """
+    The multi-body bearing model advancing in blocks of output samples.
+
+    Parameters
+    ----------
+    spec : BearingSpec
+    config : RunConfig
+    """
+
+    def __init__(self, spec: BearingSpec, config: RunConfig = RunConfig(),
+                 model: Model | None = None, y0: np.ndarray | None = None) -> None:
+        self.spec = spec
+        self.config = config
+        rate = _finite('sample_rate', config.sample_rate)
+        if rate <= 0.0:
+            raise ModelError(f'sample_rate={rate!r} Hz must be positive.')
+        check_profile('speed', config.speed, 1)
+        check_profile('load', config.load, 6)
+        self.model = model if model is not None else build(
+            spec, tuple(config.defects), sensor=config.sensor,
+            frictionless=config.frictionless, drive=config.drive)
+        self.sample_dt = 1.0 / rate
+        self.n_sub = max(1, int(math.ceil(self.sample_dt / spec.solver.time_step - 1e-9)))
+        self.h = self.sample_dt / self.n_sub
+        self._sp_t, self._sp_v = config.speed.arrays(1)
+        self._ld_t, self._ld_v = config.load.arrays(6)
+        z = self.model.z
+        nbody = 3 + z
+        self.t = 0.0
+        self.sample_index = 0
+        if y0 is None:
+            y0 = initial_state(self.model, self._ld_v[0, :3], float(self._sp_v[0, 0]),
+                               static=config.static_start)
+        self.y = np.array(y0, dtype=float)
+        self.vimp = np.zeros((2, 3 * z))
+        self.vimp[0, :] = spec.damping.impact_velocity_floor
+        self.diag = np.zeros(L.n_diag(z))
+        self._rot = np.zeros((nbody, 3, 3))
+        self._frc = np.zeros((nbody, 3))
+        self._mom = np.zeros((nbody, 3))
+        self._wg = np.zeros((nbody, 3))
+        n = self.y.size
+        self._k = [np.zeros(n) for _ in range(5)]
+        self._info = np.zeros(3)
+        self.counters = Counters()
+        self.status = 'running'
+
+    # ------------------------------------------------------------------ commands
+    def set_speed(self, omega: float, ramp_time: float = 0.0) -> None:
+        """Ramp the inner-ring speed from its present value to omega (rad/s)."""
+        omega = _finite('speed', omega)
+        ramp_time = max(_finite('ramp_time', ramp_time), 0.0)
+        now, _ = self._profile_value(self._sp_t, self._sp_v)
+        if ramp_time > 0.0:
+            self._sp_t = np.array([self.t, self.t + ramp_time])
+            self._sp_v = np.array([now, [omega]])
+        else:
+            self._sp_t = np.array([self.t])
+            self._sp_v = np.array([[omega]])
+
+    def set_load(self, force: Sequence[float], moment: Sequence[float] = (0.0, 0.0, 0.0),
+                 ramp_time: float = 0.0) -> None:
+        """Ramp the load on the inner ring to force (N) and moment (N m)."""
+        row = np.array([*force, *moment], dtype=float)
+        if row.shape != (6,) or not np.all(np.isfinite(row)):
+            raise ModelError(f'load={row.tolist()} must be 6 finite numbers (N, N m).')
+        now, _ = self._profile_value(self._ld_t, self._ld_v)
+        if ramp_time > 0.0:
+            self._ld_t = np.array([self.t, self.t + ramp_time])
+            self._ld_v = np.array([now, row])
+        else:
+            self._ld_t = np.array([self.t])
+            self._ld_v = row.reshape(1, 6)
+
+    def _profile_value(self, ts, vs):
+        row = np.array([np.interp(self.t, ts, vs[:, c]) for c in range(vs.shape[1])])
+        return row, None
+
+    # ------------------------------------------------------------------ stepping
+    def derivative(self) -> np.ndarray:
+        """Right-hand side at the present state (also refreshes ``diag``)."""
+        dy = np.zeros_like(self.y)
+        m = self.model
+        evaluate(self.t, self.y.copy(), dy, m.par, m.mass, m.inertia, m.kh, m.ch, m.dmg,
+                 self._sp_t, self._sp_v, self._ld_t, self._ld_v, self.vimp, self.diag,
+                 self._rot, self._frc, self._mom, self._wg)
+        return dy
+
+    def advance(self, n_samples: int) -> SampleBlock:
+        """
+        Integrate n_samples sample intervals and return their outputs.
+
+        Raises
+        ------
+        IntegrationError
+            If the state becomes non-finite or a deflection exceeds solver.max_penetration;
+            the message says when and where. ``partial_block`` on the exception holds the
+            samples computed before the failure.
+        """
+        if self.status != 'running':
+            raise IntegrationError(f'The simulator is {self.status}; it cannot advance.',
+                                   self.t)
+        m = self.model
+        z = m.z
+        out = np.zeros((n_samples, L.n_out(z)))
+        k1, k2, k3, k4, ytmp = self._k
+        t0 = self.t
+        status = advance_rk4(self.y, t0, self.h, self.n_sub, n_samples, self.sample_dt,
+                             m.par, m.mass, m.inertia, m.kh, m.ch, m.dmg, self._sp_t,
+                             self._sp_v, self._ld_t, self._ld_v, self.vimp, self.diag,
+                             self._rot, self._frc, self._mom, self._wg, k1, k2, k3, k4, ytmp,
+                             out, self._info)
+        if status == STATUS_OK:
+            done = n_samples
+        else:
+            t_fail = float(self._info[1])
+            done = int(max(0, math.floor((t_fail - t0) / self.sample_dt + 1e-9)))
+            done = min(done, n_samples)
+        self.counters.steps += done * self.n_sub
+        self.counters.rhs_evaluations += done * self.n_sub * 4
+        self.counters.samples += done
+        block = self._block(t0, out[:done])
+        self.sample_index += done
+        self.t = self.sample_index * self.sample_dt
+        if status != STATUS_OK:
+            self.status = 'failed'
+            where = self._where(status, int(self._info[2]))
+            err = IntegrationError(
+                f'Integration failed at t={self._info[1]:.6f} s: {where} '
+                f'(step {self.h:.3e} s). The samples before it are kept.',
+                float(self._info[1]), where)
+            err.partial_block = block
+            raise err
+        return block
+
+    def _where(self, status: int, index: int) -> str:
+        z = self.model.z
+        if status == STATUS_NONFINITE:
+            body, off = divmod(index, L.NB)
+            names = {L.B_OUT: 'outer ring', L.B_IN: 'inner ring', L.B_CAGE: 'cage'}
+            name = names.get(body, f'ball {body - L.B_BALL0}')
+            return f'the state of the {name} (component {off}) became non-finite'
+        kind, j = divmod(index, z)
+        contact = ('inner race', 'outer race', 'cage pocket')[kind]
+        return (f'ball {j} penetrates the {contact} by more than solver.max_penetration='
+                f'{self.spec.solver.max_penetration:g} m')
+
+    def _block(self, t0: float, out: np.ndarray) -> SampleBlock:
+        z = self.model.z
+        return SampleBlock(
+            t0=t0, sample_rate=1.0 / self.sample_dt,
+            acceleration=out[:, L.O_ACC:L.O_ACC + 3].copy(),
+            angular_velocity=out[:, L.O_ANG:L.O_ANG + 3].copy(),
+            shaft_speed=out[:, L.O_SHAFT].copy(),
+            cage_speed=out[:, L.O_CAGE].copy(),
+            ring_position=out[:, L.O_POS:L.O_POS + 3].copy(),
+            ring_tilt=out[:, L.O_TILT:L.O_TILT + 4].copy(),
+            load_inner=out[:, L.O_QIN:L.O_QIN + z].copy(),
+            load_outer=out[:, L.O_QIN + z:L.O_QIN + 2 * z].copy(),
+            drive_torque=out[:, L.O_TAU].copy(),
+            fidelity='full')
+
+
+def defects_from(items: Sequence[Defect]) -> tuple:
+    """Return a tuple of defects (validated when the model is built)."""
+    return tuple(items)

@@ -1,0 +1,494 @@
+"""
+Load, validate and dump bearing specifications.
+
+A spec is a YAML mapping whose keys are the field names of :class:`BearingSpec` and its nested
+dataclasses (SI units). Every failure is a :class:`SpecError` with a one-line message naming
+the origin, the dotted key (``inner_ring.groove_radius``), the value and the reason.
+
+Numbers in YAML: PyYAML (YAML 1.1) reads ``207e9`` and ``207.0e9`` as *strings*; exponent
+notation needs a dot and a signed exponent (``207.0e+9``, ``7.94e-3``). Strings are never taken
+as numbers; the error message says how to write the value.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import difflib
+import math
+from pathlib import Path
+import typing
+
+import numpy as np
+import yaml
+
+from reb_ros._paths import bundled_bearing, config_dir
+from reb_ros.errors import SpecError
+from reb_ros.spec.schema import BearingSpec
+
+__all__ = ['load_spec', 'load_spec_text', 'spec_to_dict', 'dump_spec', 'bundled_names']
+
+KINDS = ('ball',)
+ROLLER_KINDS = ('cylindrical', 'needle', 'tapered', 'spherical')
+CONFIGURATIONS = ('radial',)
+PLANNED_CONFIGURATIONS = ('angular_contact', 'four_point', 'thrust')
+GUIDANCES = ('inner', 'outer')
+HOUSING_KINDS = ('rigid', 'flexible')
+METHODS = ('rk4',)
+MATRIX_FIELDS = ('housing.stiffness', 'housing.damping')
+
+# Clearances are compared with a tolerance far below any physical clearance (micrometres) so
+# that a zero-clearance spec written in decimal (ER16K: about 7e-18 m) counts as zero.
+CLEARANCE_TOL = 1e-12
+
+
+def bundled_names() -> list[str]:
+    """
+    Return the names of the bundled bearing specs.
+
+    Returns
+    -------
+    list of str
+        Sorted file stems of ``<config_dir>/bearings/*.yaml``, for example ``['er16k', ...]``.
+
+    """
+    folder = config_dir() / 'bearings'
+    if not folder.is_dir():
+        return []
+    return sorted(p.stem for p in folder.glob('*.yaml'))
+
+
+def load_spec(source: str | Path) -> BearingSpec:
+    """
+    Load a bearing spec from a bundled name or a YAML file.
+
+    Parameters
+    ----------
+    source : str or pathlib.Path
+        A bundled name (case-insensitive, e.g. ``'er16k'``) or the path of a YAML file.
+
+    Returns
+    -------
+    BearingSpec
+        The validated spec.
+
+    Raises
+    ------
+    SpecError
+        The name is unknown, the file cannot be read, or its content is invalid.
+
+    """
+    if isinstance(source, str) and not source.strip():
+        raise SpecError('The bearing source is empty; give a bundled name or a YAML path.')
+    path = Path(source)
+    if path.is_file():
+        return _load_file(path)
+    text = str(source)
+    looks_like_path = isinstance(source, Path) or path.suffix.lower() in ('.yaml', '.yml') \
+        or '/' in text or '\\' in text
+    if not looks_like_path:
+        bundled = bundled_bearing(text.lower())
+        if bundled is not None:
+            return _load_file(bundled)
+        names = ', '.join(bundled_names()) or 'none found'
+        msg = (f'{text!r} is neither a bundled bearing (bundled: {names}) nor an existing '
+               f'YAML file.')
+        raise SpecError(msg)
+    msg = f'The bearing spec file {text!r} does not exist or is not a file.'
+    raise SpecError(msg)
+
+
+def _load_file(path: Path) -> BearingSpec:
+    try:
+        text = path.read_text(encoding='utf-8')
+    except (OSError, UnicodeDecodeError) as exc:
+        msg = f'The bearing spec file {str(path)!r} cannot be read: {exc}.'
+        raise SpecError(msg) from None
+    return load_spec_text(text, origin=str(path))
+
+
+def load_spec_text(text: str, origin: str = '<string>') -> BearingSpec:
+    """
+    Parse and validate a bearing spec given as YAML text.
+
+    Parameters
+    ----------
+    text : str
+        YAML text, read with ``yaml.safe_load``.
+    origin : str
+        Where the text comes from (a file name); it starts every error message.
+
+    Returns
+    -------
+    BearingSpec
+        The validated spec; ``housing.damping`` of a flexible housing defaults to zeros.
+
+    Raises
+    ------
+    SpecError
+        YAML syntax error, a top level that is not a mapping, or an invalid spec.
+
+    """
+    try:
+        data = yaml.safe_load(text)
+    except yaml.YAMLError as exc:
+        where = ''
+        mark = getattr(exc, 'problem_mark', None)
+        if mark is not None:
+            where = f' at line {mark.line + 1}, column {mark.column + 1}'
+        problem = getattr(exc, 'problem', None) or str(exc)
+        msg = _one_line(f'{origin}: YAML syntax error{where}: {problem}.')
+        raise SpecError(msg) from None
+    if not isinstance(data, dict):
+        got = 'an empty document' if data is None else f'a {type(data).__name__}'
+        msg = f'{origin}: the top level must be a mapping of spec keys, got {got}.'
+        raise SpecError(msg)
+    try:
+        spec = _build(BearingSpec, data, '')
+        spec = _validate(spec)
+    except SpecError as exc:
+        msg = _one_line(f'{origin}: {exc}')
+        raise SpecError(msg) from None
+    return spec
+
+
+def spec_to_dict(spec: BearingSpec) -> dict:
+    """
+    Convert a spec to plain YAML-able data: the effective spec.
+
+    Parameters
+    ----------
+    spec : BearingSpec
+        A spec (normally from :func:`load_spec`).
+
+    Returns
+    -------
+    dict
+        Every field with its value, defaults included, nested sections as dicts, tuples as
+        lists. Optional fields whose default is derived later by the model (masses, widths,
+        rim diameters) stay ``None``.
+
+    """
+    return _plain(spec)
+
+
+def dump_spec(spec: BearingSpec) -> str:
+    """
+    Write a spec as YAML text; ``load_spec_text(dump_spec(s)) == s``.
+
+    Parameters
+    ----------
+    spec : BearingSpec
+        The spec to write.
+
+    Returns
+    -------
+    str
+        YAML text of :func:`spec_to_dict`, keys in schema order.
+
+    """
+    body = yaml.dump(spec_to_dict(spec), Dumper=_Dumper, sort_keys=False,
+                     default_flow_style=False, width=1000)
+    return '# Effective bearing specification (defaults filled in), SI units.\n' + body
+
+
+# ----------------------------------------------------------------------------- conversion
+
+class _Dumper(yaml.SafeDumper):
+    """Block-style mappings; a list of scalars (a matrix row) on one line."""
+
+
+def _represent_list(dumper: yaml.SafeDumper, data: list) -> yaml.Node:
+    flow = all(not isinstance(v, (list, dict)) for v in data)
+    return dumper.represent_sequence('tag:yaml.org,2002:seq', data, flow_style=flow)
+
+
+_Dumper.add_representer(list, _represent_list)
+
+def _plain(value: typing.Any) -> typing.Any:
+    if dataclasses.is_dataclass(value):
+        return {f.name: _plain(getattr(value, f.name)) for f in dataclasses.fields(value)}
+    if isinstance(value, (tuple, list)):
+        return [_plain(v) for v in value]
+    return value
+
+
+def _one_line(text: str) -> str:
+    return ' '.join(text.split())
+
+
+def _show(value: typing.Any) -> str:
+    text = _one_line(repr(value))
+    return text if len(text) <= 80 else text[:77] + '...'
+
+
+def _join(prefix: str, name: str) -> str:
+    return f'{prefix}.{name}' if prefix else name
+
+
+_HINTS_CACHE: dict[type, dict[str, typing.Any]] = {}
+
+
+def _hints(cls: type) -> dict[str, typing.Any]:
+    if cls not in _HINTS_CACHE:
+        _HINTS_CACHE[cls] = typing.get_type_hints(cls)
+    return _HINTS_CACHE[cls]
+
+
+def _build(cls: type, data: typing.Any, prefix: str) -> typing.Any:
+    where = prefix or 'the top level'
+    if data is None and prefix:
+        data = {}
+    if not isinstance(data, dict):
+        msg = f'{where} = {_show(data)} must be a mapping of keys, not a {type(data).__name__}.'
+        raise SpecError(msg)
+    fields = {f.name: f for f in dataclasses.fields(cls)}
+    for key in data:
+        if not isinstance(key, str):
+            msg = f'{where} has the key {key!r}, a {type(key).__name__}; keys must be names.'
+            raise SpecError(msg)
+        if key not in fields:
+            close = difflib.get_close_matches(key, list(fields), n=1, cutoff=0.5)
+            hint = f'did you mean {_join(prefix, close[0])!r}?' if close else \
+                f'valid keys: {", ".join(fields)}.'
+            msg = f'{_join(prefix, key)} is not a known key; {hint}'
+            raise SpecError(msg)
+    hints = _hints(cls)
+    kwargs = {}
+    for name, fld in fields.items():
+        dotted = _join(prefix, name)
+        if name not in data:
+            if fld.default is dataclasses.MISSING and \
+                    fld.default_factory is dataclasses.MISSING:
+                msg = f'{dotted} is required but missing.'
+                raise SpecError(msg)
+            continue
+        kwargs[name] = _convert(data[name], hints[name], dotted)
+    return cls(**kwargs)
+
+
+def _convert(value: typing.Any, tp: typing.Any, key: str) -> typing.Any:
+    args = typing.get_args(tp)
+    if typing.get_origin(tp) is typing.Union and type(None) in args:
+        if value is None:
+            return None
+        tp = next(a for a in args if a is not type(None))
+    if dataclasses.is_dataclass(tp):
+        return _build(tp, value, key)
+    if value is None:
+        msg = f'{key} is empty (null); it needs a value.'
+        raise SpecError(msg)
+    if tp is float:
+        return _number(value, key)
+    if tp is int:
+        if isinstance(value, bool) or not isinstance(value, int):
+            msg = f'{key} = {_show(value)} must be an integer, not a {type(value).__name__}.'
+            raise SpecError(msg)
+        return value
+    if tp is bool:
+        if not isinstance(value, bool):
+            msg = f'{key} = {_show(value)} must be true or false, not a {type(value).__name__}.'
+            raise SpecError(msg)
+        return value
+    if tp is str:
+        if not isinstance(value, str):
+            msg = f'{key} = {_show(value)} must be a string, not a {type(value).__name__}.'
+            raise SpecError(msg)
+        return value
+    if tp is tuple and key in MATRIX_FIELDS:
+        return _matrix(value, key)
+    raise TypeError(f'reb_ros.spec.load has no conversion for {key} of type {tp!r}')
+
+
+def _number(value: typing.Any, key: str) -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        hint = ''
+        if isinstance(value, str):
+            try:
+                float(value)
+            except ValueError:
+                pass
+            else:
+                if isinstance(_safe_scalar(value), (int, float)):
+                    hint = ' (write it without quotes)'
+                else:
+                    hint = (' (YAML reads exponent notation as a number only with a dot and '
+                            'a signed exponent, e.g. 207.0e+9 or 7.94e-3)')
+        msg = f'{key} = {_show(value)} must be a number, not a {type(value).__name__}{hint}.'
+        raise SpecError(msg)
+    result = float(value)
+    if not math.isfinite(result):
+        msg = f'{key} = {_show(value)} must be a finite number.'
+        raise SpecError(msg)
+    return result
+
+
+def _safe_scalar(text: str) -> typing.Any:
+    try:
+        return yaml.safe_load(text)
+    except yaml.YAMLError:
+        return None
+
+
+def _matrix(value: typing.Any, key: str) -> tuple:
+    if not isinstance(value, list) or len(value) != 6 or \
+            not all(isinstance(row, list) and len(row) == 6 for row in value):
+        msg = (f'{key} = {_show(value)} must be a 6x6 matrix written as a list of 6 lists '
+               f'of 6 numbers (order x y z rx ry rz).')
+        raise SpecError(msg)
+    rows = tuple(tuple(_number(v, f'{key}[{i}][{j}]') for j, v in enumerate(row))
+                 for i, row in enumerate(value))
+    m = np.array(rows)
+    scale = float(np.max(np.abs(m))) if m.size else 0.0
+    asym = np.abs(m - m.T)
+    if np.any(asym > 1e-9 * scale):
+        i, j = np.unravel_index(int(np.argmax(asym)), asym.shape)
+        msg = (f'{key} must be symmetric, but {key}[{i}][{j}] = {m[i, j]!r} differs from '
+               f'{key}[{j}][{i}] = {m[j, i]!r}.')
+        raise SpecError(msg)
+    lowest = float(np.min(np.linalg.eigvalsh(0.5 * (m + m.T))))
+    if lowest < -1e-9 * scale:
+        msg = (f'{key} must be positive semi-definite, but its smallest eigenvalue is '
+               f'{lowest!r}.')
+        raise SpecError(msg)
+    return rows
+
+
+# ----------------------------------------------------------------------------- validation
+
+def _positive(key: str, value: float | None) -> None:
+    if value is not None and not value > 0.0:
+        msg = f'{key} = {_show(value)} must be positive.'
+        raise SpecError(msg)
+
+
+def _non_negative(key: str, value: float) -> None:
+    if not value >= 0.0:
+        msg = f'{key} = {_show(value)} must not be negative.'
+        raise SpecError(msg)
+
+
+def _poisson(key: str, value: float) -> None:
+    if not 0.0 < value < 0.5:
+        msg = f'{key} = {_show(value)} must lie in the open interval (0, 0.5).'
+        raise SpecError(msg)
+
+
+def _choice(key: str, value: str, allowed: tuple[str, ...]) -> None:
+    if value not in allowed:
+        msg = f'{key} = {value!r} is not allowed; allowed values: {", ".join(allowed)}.'
+        raise SpecError(msg)
+
+
+def _validate(spec: BearingSpec) -> BearingSpec:  # noqa: C901 - a flat list of checks
+    if not spec.name.strip():
+        raise SpecError("name = '' must not be empty.")
+    re_ = spec.rolling_element
+    if re_.kind in ROLLER_KINDS:
+        msg = (f'rolling_element.kind = {re_.kind!r}: roller kinds are not implemented yet; '
+               f'allowed values: {", ".join(KINDS)}.')
+        raise SpecError(msg)
+    _choice('rolling_element.kind', re_.kind, KINDS)
+    if spec.configuration in PLANNED_CONFIGURATIONS:
+        msg = (f'configuration = {spec.configuration!r} is not implemented yet '
+               f'({", ".join(PLANNED_CONFIGURATIONS)} are planned in issue 4); allowed values: '
+               f'{", ".join(CONFIGURATIONS)}.')
+        raise SpecError(msg)
+    if spec.configuration not in CONFIGURATIONS:
+        msg = (f'configuration = {spec.configuration!r} is not allowed; allowed values: '
+               f'{", ".join(CONFIGURATIONS)} (planned: {", ".join(PLANNED_CONFIGURATIONS)}).')
+        raise SpecError(msg)
+    if re_.count < 3:
+        msg = f'rolling_element.count = {re_.count!r} must be at least 3.'
+        raise SpecError(msg)
+    _positive('rolling_element.diameter', re_.diameter)
+    _positive('rolling_element.mass', re_.mass)
+    d_ball = re_.diameter
+
+    for ring_name in ('inner_ring', 'outer_ring'):
+        ring = getattr(spec, ring_name)
+        for fld in ('raceway_diameter', 'groove_radius', 'width', 'rim_diameter', 'mass'):
+            _positive(f'{ring_name}.{fld}', getattr(ring, fld))
+        if not ring.groove_radius > 0.5 * d_ball:
+            msg = (f'{ring_name}.groove_radius = {_show(ring.groove_radius)} must be larger '
+                   f'than the ball radius rolling_element.diameter / 2 = {0.5 * d_ball!r}.')
+            raise SpecError(msg)
+    inner, outer = spec.inner_ring, spec.outer_ring
+    if inner.rim_diameter is not None and not inner.rim_diameter < inner.raceway_diameter:
+        msg = (f'inner_ring.rim_diameter = {_show(inner.rim_diameter)} (the bore) must be '
+               f'smaller than inner_ring.raceway_diameter = {inner.raceway_diameter!r}.')
+        raise SpecError(msg)
+    if outer.rim_diameter is not None and not outer.rim_diameter > outer.raceway_diameter:
+        msg = (f'outer_ring.rim_diameter = {_show(outer.rim_diameter)} (the outside diameter) '
+               f'must be larger than outer_ring.raceway_diameter = '
+               f'{outer.raceway_diameter!r}.')
+        raise SpecError(msg)
+
+    clearance = spec.clearance
+    if clearance < -CLEARANCE_TOL and not spec.allow_interference:
+        msg = (f'outer_ring.raceway_diameter = {outer.raceway_diameter!r} with '
+               f'inner_ring.raceway_diameter = {inner.raceway_diameter!r} and '
+               f'rolling_element.diameter = {d_ball!r} gives a negative diametral clearance '
+               f'{clearance:.6g} m (interference); set allow_interference: true for a '
+               f'preloaded bearing.')
+        raise SpecError(msg)
+    # Harris & Kotzalas eq. 2.10: cos(alpha_0) = 1 - P_d / (2 B D) must stay above 0.
+    two_bd = 2.0 * (inner.groove_radius + outer.groove_radius - d_ball)
+    if clearance >= two_bd:
+        msg = (f'outer_ring.raceway_diameter = {outer.raceway_diameter!r} gives a diametral '
+               f'clearance {clearance:.6g} m not below 2 (r_i + r_o - D_w) = {two_bd:.6g} m: '
+               f'the free contact angle would reach 90 degrees.')
+        raise SpecError(msg)
+    d_pitch = spec.d_pitch
+    # Neighbouring ball centres on the pitch circle are a chord d_pitch sin(pi / z) apart.
+    chord = d_pitch * math.sin(math.pi / re_.count)
+    if not chord > d_ball:
+        msg = (f'rolling_element.count = {re_.count!r} balls of rolling_element.diameter = '
+               f'{d_ball!r} do not fit on the pitch circle of diameter {d_pitch:.6g} m: '
+               f'neighbours would overlap (centre distance {chord:.6g} m, z D_w = '
+               f'{re_.count * d_ball:.6g} m against pi d_pitch = {math.pi * d_pitch:.6g} m).')
+        raise SpecError(msg)
+
+    mat = spec.material
+    _positive('material.elastic_modulus', mat.elastic_modulus)
+    _poisson('material.poisson_ratio', mat.poisson_ratio)
+    _positive('material.density', mat.density)
+
+    cage = spec.cage
+    _choice('cage.guidance', cage.guidance, GUIDANCES)
+    for fld in ('pocket_clearance', 'radial_clearance', 'axial_clearance', 'land_damping',
+                'friction_coefficient', 'pocket_damping_ratio'):
+        _non_negative(f'cage.{fld}', getattr(cage, fld))
+    for fld in ('radial_stiffness', 'axial_stiffness', 'elastic_modulus', 'density', 'mass'):
+        _positive(f'cage.{fld}', getattr(cage, fld))
+    _poisson('cage.poisson_ratio', cage.poisson_ratio)
+
+    for fld in dataclasses.fields(spec.lubricant):
+        _positive(f'lubricant.{fld.name}', getattr(spec.lubricant, fld.name))
+
+    c_e = spec.damping.restitution_coefficient
+    if not 0.0 < c_e <= 1.0:
+        msg = f'damping.restitution_coefficient = {_show(c_e)} must lie in (0, 1].'
+        raise SpecError(msg)
+    _positive('damping.impact_velocity_floor', spec.damping.impact_velocity_floor)
+
+    housing = spec.housing
+    _choice('housing.kind', housing.kind, HOUSING_KINDS)
+    if housing.kind == 'flexible':
+        if housing.stiffness is None:
+            msg = ("housing.stiffness is required when housing.kind = 'flexible' "
+                   '(a 6x6 symmetric positive semi-definite matrix).')
+            raise SpecError(msg)
+        if housing.damping is None:
+            zeros = tuple(tuple(0.0 for _ in range(6)) for _ in range(6))
+            spec = dataclasses.replace(spec, housing=dataclasses.replace(housing, damping=zeros))
+    else:
+        for fld in ('stiffness', 'damping'):
+            if getattr(housing, fld) is not None:
+                msg = (f"housing.{fld} is given but housing.kind = 'rigid'; set housing.kind: "
+                       f'flexible or remove housing.{fld}.')
+                raise SpecError(msg)
+
+    _choice('solver.method', spec.solver.method, METHODS)
+    _positive('solver.time_step', spec.solver.time_step)
+    _positive('solver.max_penetration', spec.solver.max_penetration)
+    return spec

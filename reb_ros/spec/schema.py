@@ -1,0 +1,154 @@
+"""
+Bearing specification: frozen dataclasses, SI units, validated by :mod:`reb_ros.spec.load`.
+
+Glossary (used throughout the package)
+--------------------------------------
+z            number of rolling elements
+d_ball       ball diameter D_w (m)
+d_i, d_o     inner / outer raceway (groove-bottom) diameter (m)
+r_i, r_o     inner / outer groove curvature radius (m)
+d_pitch      pitch diameter of the model's own geometry, (d_i + d_o) / 2 (m)
+k_n          Hertz load-deflection constant (N/m^n), paper eq. 2
+delta        contact deflection (m), paper eq. 3
+h_c          central film thickness (m), Hamrock-Dowson
+mu           traction coefficient, paper eq. 5
+omega_cage   cage angular speed about z (rad/s)
+
+Every field documents its default; the YAML keys are the field names.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Optional
+
+
+@dataclass(frozen=True)
+class RollingElement:
+    """Rolling elements. Issue 2 covers ``kind: ball`` only."""
+
+    kind: str                      # ball (cylindrical|needle|tapered|spherical: later)
+    count: int                     # z
+    diameter: float                # D_w (m)
+    mass: Optional[float] = None   # default: rho * pi * D_w^3 / 6
+
+
+@dataclass(frozen=True)
+class Ring:
+    """A ring with a circular-arc groove."""
+
+    raceway_diameter: float        # groove-bottom diameter (m)
+    groove_radius: float           # raceway curvature radius r (m), must exceed D_w / 2
+    width: Optional[float] = None  # axial width (m); default 1.25 * D_w
+    # inner ring: bore (m), default raceway_diameter - 0.8 * D_w
+    # outer ring: outside diameter (m), default raceway_diameter + 0.8 * D_w
+    rim_diameter: Optional[float] = None
+    # Mass (kg) of the body moving with the ring. Default: steel annulus from rim, raceway and
+    # width. For the rotating ring set it to ring plus shaft share (the paper's sensor body).
+    mass: Optional[float] = None
+
+
+@dataclass(frozen=True)
+class Material:
+    """Elastic and inertial properties shared by rings and balls."""
+
+    elastic_modulus: float         # E (Pa)
+    poisson_ratio: float           # nu
+    density: float                 # rho (kg/m^3)
+
+
+@dataclass(frozen=True)
+class Cage:
+    """Cage with z cylindrical pockets, paper 2.1.2 and eq. 7-8."""
+
+    guidance: str = 'outer'            # ring whose land guides the cage: inner | outer
+    pocket_clearance: float = 0.15e-3  # pocket diameter minus ball diameter (m)
+    radial_clearance: float = 0.3e-3   # c_r of eq. 7 (m)
+    axial_clearance: float = 0.5e-3    # c_a of eq. 8 (m)
+    radial_stiffness: float = 5.0e6    # k_r of eq. 7 (N/m)
+    axial_stiffness: float = 5.0e6     # k_a of eq. 8 (N/m)
+    land_damping: float = 20.0         # viscous damping of the gap spring when engaged (N s/m)
+    elastic_modulus: float = 110e9     # pocket material E (Pa), default brass
+    poisson_ratio: float = 0.33
+    density: float = 8500.0            # kg/m^3
+    mass: Optional[float] = None       # default: brass annulus around the pitch circle
+    friction_coefficient: float = 0.05  # lubricated ball-pocket sliding friction
+    pocket_damping_ratio: float = 0.1  # hysteretic factor 3(1-c_e^2)/4 of pocket impacts
+
+
+@dataclass(frozen=True)
+class Lubricant:
+    """EHL traction parameters of eq. 5 (defaults: mineral oil ISO VG 68 near 40 C, Spikes)."""
+
+    viscosity: float = 0.06            # eta_0 (Pa s)
+    pressure_viscosity: float = 2.0e-8  # alpha-bar (1/Pa)
+    eyring_stress: float = 5.0e6       # tau_e (Pa)
+    # Slip velocity below which the sinh^-1 law is linearised (m/s). The physical law has a
+    # slope eta_0 exp(alpha p) / h_c that no explicit integrator can follow (NOTES-NUMERICS):
+    # the reference slip v_ref = h_c tau_e / eta_eff is floored at this value.
+    slip_velocity_floor: float = 0.02
+    # Rolling speed floor (m/s) used in the film-thickness formula so that h_c > 0 at rest.
+    rolling_speed_floor: float = 1.0e-3
+    # Upper limit of tau_e / p in eq. 5: at light loads p -> 0 and the Eyring limit would
+    # exceed boundary friction (Harris & Kotzalas: 0.1 for lubricated steel).
+    max_traction_coefficient: float = 0.1
+
+
+@dataclass(frozen=True)
+class Damping:
+    """Hysteretic contact damping of eq. 1 (Lankarani-Nikravesh form)."""
+
+    restitution_coefficient: float = 0.8  # c_e
+    # Floor on the impact velocity delta_dot^(-) of eq. 1 (m/s). Contacts that stay closed
+    # (loaded zone) have no impact velocity; with the floor, eq. 1 becomes a Hunt-Crossley
+    # damper with equivalent damping ratio about 0.04 for the rotating ring on its contacts.
+    impact_velocity_floor: float = 0.5
+
+
+@dataclass(frozen=True)
+class Housing:
+    """Outer-ring support: rigid, or symmetric 6x6 stiffness and damping (eq. 9)."""
+
+    kind: str = 'rigid'                       # rigid | flexible
+    stiffness: Optional[tuple] = None         # 6x6 (N/m, N/rad), order x y z rx ry rz
+    damping: Optional[tuple] = None           # 6x6 (N s/m, N m s/rad)
+
+
+@dataclass(frozen=True)
+class Solver:
+    """Integrator settings (see README: fixed-step RK4)."""
+
+    method: str = 'rk4'
+    time_step: float = 1.0e-6          # maximum step (s); the actual step divides 1/sample rate
+    max_penetration: float = 0.2e-3    # deflection beyond which the run stops (m)
+
+
+@dataclass(frozen=True)
+class BearingSpec:
+    """A complete, validated bearing specification (SI units)."""
+
+    name: str
+    rolling_element: RollingElement
+    configuration: str
+    inner_ring: Ring
+    outer_ring: Ring
+    material: Material
+    cage: Cage = field(default_factory=Cage)
+    lubricant: Lubricant = field(default_factory=Lubricant)
+    damping: Damping = field(default_factory=Damping)
+    housing: Housing = field(default_factory=Housing)
+    solver: Solver = field(default_factory=Solver)
+    gravity: bool = True               # gravity along -y
+    allow_interference: bool = False   # permit negative diametral clearance (preload)
+    source: str = ''                   # where the numbers come from
+
+    @property
+    def clearance(self) -> float:
+        """Diametral clearance (m): d_o - d_i - 2 D_w."""
+        return (self.outer_ring.raceway_diameter - self.inner_ring.raceway_diameter
+                - 2.0 * self.rolling_element.diameter)
+
+    @property
+    def d_pitch(self) -> float:
+        """Pitch diameter of the model's own raceways (m)."""
+        return 0.5 * (self.outer_ring.raceway_diameter + self.inner_ring.raceway_diameter)
