@@ -8,8 +8,16 @@ import numpy as np
 import pytest
 
 from reb_ros.analysis import (
-    amplitude_spectrum, AnalysisError, analyze, band_level_db, detected_families,
-    envelope_spectrum, find_fault_peaks, harmonic_frequency_estimate, plot_report, select_band,
+    AnalysisError,
+    amplitude_spectrum,
+    analyze,
+    band_level_db,
+    detected_families,
+    envelope_spectrum,
+    find_fault_peaks,
+    harmonic_frequency_estimate,
+    plot_report,
+    select_band,
     welch_psd,
 )
 from reb_ros.errors import RebError
@@ -189,7 +197,7 @@ def test_find_fault_peaks_measures_a_known_peak():
 # --- report and plot -----------------------------------------------------------------------
 
 def synthetic_data(duration=4.0, skip_garbage=0.2, seed=1):
-    """A data object like BagData: fault on y, noise on x and z, a start-up transient."""
+    """Build a data object like BagData: fault on y, noise on x and z, a start-up transient."""
     y, _ = burst_train(duration, BPFO, noise=0.2, seed=seed)
     n = y.size
     t = 5.0 + np.arange(n) / FS          # bag stamps need not start at zero

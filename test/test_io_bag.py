@@ -520,7 +520,7 @@ def test_sigkilled_writer_leaves_a_recoverable_bag(tmp_path):
 def test_read_bag_reads_a_bag_written_by_rosbags_with_mixed_frames(tmp_path):
     # A foreign bag: rosbags' own writer, two frame_ids (no shared layout: the slow path).
     from rosbags.rosbag2 import StoragePlugin, Writer
-    from rosbags.typesys import get_typestore, Stores
+    from rosbags.typesys import Stores, get_typestore
 
     ts = get_typestore(Stores.ROS2_JAZZY)
     t = ts.types

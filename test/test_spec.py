@@ -10,7 +10,7 @@ import yaml
 from reb_ros.errors import SpecError
 from reb_ros.spec import dump_spec, load_spec, load_spec_text, spec_to_dict
 from reb_ros.spec.load import bundled_names
-from reb_ros.spec.schema import BearingSpec
+from reb_ros.spec.schema import BearingSpec, Cage
 
 # The paper's Table 4 (ER16K) and section 4 (steel), written out here independently of the
 # bundled YAML file.
@@ -113,14 +113,17 @@ def test_wrong_types(key, value):
     assert 'must be' in msg
 
 
-def test_exponent_without_dot_explains_yaml_rule():
+def test_exponent_without_dot_is_a_number():
+    # The issue's own example writes 207e9; plain PyYAML would read it as a string.
     text = yaml.safe_dump(BASE).replace('207000000000.0', '207e9')
     assert '207e9' in text
+    assert load_spec_text(text).material.elastic_modulus == 207e9
+    quoted = text.replace('207e9', "'207e9'")
     with pytest.raises(SpecError) as info:
-        load_spec_text(text)
+        load_spec_text(quoted)
     msg = str(info.value)
     assert 'material.elastic_modulus' in msg and "'207e9'" in msg
-    assert 'signed exponent' in msg
+    assert 'without quotes' in msg
 
 
 def test_quoted_number_is_a_string():
@@ -313,7 +316,7 @@ def test_spec_to_dict_is_plain_and_has_every_default():
     spec = _load(BASE)
     plain = spec_to_dict(spec)
     assert yaml.safe_load(yaml.safe_dump(plain)) == plain
-    assert plain['cage']['radial_clearance'] == 0.3e-3
+    assert plain['cage']['radial_clearance'] == Cage().radial_clearance
     assert plain['solver']['method'] == 'rk4'
     assert plain['rolling_element']['mass'] is None
     assert set(plain) == {f.name for f in dataclasses.fields(BearingSpec)}

@@ -1,7 +1,5 @@
 # REXNORD ER16K deep-groove ball bearing (insert bearing), the first case study of
 # Leturiondo et al. (paper Table 4 and section 4). SI units: m, kg, Pa, kg/m^3.
-# Note for editors: PyYAML reads exponent notation as a number only with a dot and a signed
-# exponent (7.94e-3, 207.0e+9); 207e9 would be a string and is rejected.
 name: ER16K
 source: >-
   Leturiondo et al., Table 4 (Z, D_w, d_i, d_o, r_i, r_o) and section 4 (E, nu, rho).

@@ -1,7 +1,5 @@
 # SKF 6203 deep-groove ball bearing: the fan-end bearing (6203-2RS JEM) of the Case Western
 # Reserve University (CWRU) bearing data set. SI units: m, kg, Pa, kg/m^3.
-# Note for editors: PyYAML reads exponent notation as a number only with a dot and a signed
-# exponent (6.746e-3, 207.0e+9); 207e9 would be a string and is rejected.
 name: SKF 6203
 source: >-
   Catalogue values: bore 17 mm, outside diameter 40 mm, width 12 mm (SKF catalogue, 6203).

@@ -1,7 +1,5 @@
 # SKF 6205 deep-groove ball bearing: the drive-end bearing (6205-2RS JEM) of the Case Western
 # Reserve University (CWRU) bearing data set. SI units: m, kg, Pa, kg/m^3.
-# Note for editors: PyYAML reads exponent notation as a number only with a dot and a signed
-# exponent (7.94e-3, 207.0e+9); 207e9 would be a string and is rejected.
 name: SKF 6205
 source: >-
   Catalogue values: bore 25 mm, outside diameter 52 mm, width 15 mm (SKF catalogue, 6205).

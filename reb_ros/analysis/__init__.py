@@ -5,14 +5,22 @@ Depends on numpy, scipy and (for :func:`plot_report` only, imported lazily) matp
 """
 
 from reb_ros.analysis.envelope import (
-    band_kurtosis, BandChoice, candidate_bands, envelope_signal, envelope_spectrum, select_band,
+    BandChoice,
+    band_kurtosis,
+    candidate_bands,
+    envelope_signal,
+    envelope_spectrum,
+    select_band,
 )
 from reb_ros.analysis.peaks import (
-    detected_families, find_fault_peaks, harmonic_frequency_estimate, PeakHit,
+    PeakHit,
+    detected_families,
+    find_fault_peaks,
+    harmonic_frequency_estimate,
 )
 from reb_ros.analysis.plots import plot_report
-from reb_ros.analysis.report import analyze, AnalysisReport, mean_after, octave_bands
-from reb_ros.analysis.spectra import amplitude_spectrum, AnalysisError, band_level_db, welch_psd
+from reb_ros.analysis.report import AnalysisReport, analyze, mean_after, octave_bands
+from reb_ros.analysis.spectra import AnalysisError, amplitude_spectrum, band_level_db, welch_psd
 
 __all__ = [
     'amplitude_spectrum', 'AnalysisError', 'AnalysisReport', 'analyze', 'band_kurtosis',

@@ -36,7 +36,7 @@ import numpy as np
 from scipy import fft as sp_fft
 from scipy import signal
 
-from reb_ros.analysis.spectra import _as_record, _check_fs, amplitude_spectrum, AnalysisError
+from reb_ros.analysis.spectra import AnalysisError, _as_record, _check_fs, amplitude_spectrum
 
 #: Candidate band widths (Hz) of the automatic band choice.
 DEFAULT_WIDTHS = (250.0, 500.0, 1000.0, 2000.0)

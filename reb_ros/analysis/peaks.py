@@ -24,8 +24,8 @@ chance hits and the coincidence of a harmonic of another family (3 BPFO is withi
 
 from __future__ import annotations
 
-import math
 from dataclasses import asdict, dataclass
+import math
 
 import numpy as np
 from scipy import signal
@@ -163,7 +163,7 @@ def harmonic_frequency_estimate(
 
 
 def _lobe(E: np.ndarray, i: int, max_steps: int) -> tuple[int, int]:
-    """Indices of the nearest local minima left and right of the peak at ``i``."""
+    """Return the indices of the nearest local minima left and right of the peak at ``i``."""
     lo = i
     while lo > 0 and i - lo < max_steps and E[lo - 1] < E[lo]:
         lo -= 1

@@ -1,6 +1,4 @@
-"""
-Diagnostic figure of an :class:`~reb_ros.analysis.report.AnalysisReport` (matplotlib, Agg).
-"""
+"""Diagnostic figure of an :class:`~reb_ros.analysis.report.AnalysisReport` (matplotlib, Agg)."""
 
 from __future__ import annotations
 
@@ -11,8 +9,8 @@ from typing import Any
 import numpy as np
 
 from reb_ros.analysis.envelope import envelope_spectrum
-from reb_ros.analysis.report import AnalysisReport, AXES
-from reb_ros.analysis.spectra import amplitude_spectrum, AnalysisError
+from reb_ros.analysis.report import AXES, AnalysisReport
+from reb_ros.analysis.spectra import AnalysisError, amplitude_spectrum
 
 #: Length of the zoomed time window (s).
 ZOOM = 0.5

@@ -8,15 +8,19 @@ records of several seconds), not sample by sample.
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, field
+import math
 from typing import Any
 
 import numpy as np
 
 from reb_ros.analysis.envelope import band_kurtosis, envelope_spectrum, select_band
 from reb_ros.analysis.peaks import (
-    DEFAULT_THRESHOLD, PeakHit, detected_families, find_fault_peaks, harmonic_frequency_estimate,
+    DEFAULT_THRESHOLD,
+    PeakHit,
+    detected_families,
+    find_fault_peaks,
+    harmonic_frequency_estimate,
 )
 from reb_ros.analysis.spectra import AnalysisError, band_level_db, welch_psd
 

@@ -158,7 +158,8 @@ def band_level_db(
     f_lo, f_hi : float
         Band edges (Hz), ``f_lo < f_hi``.
     ref : float
-        Reference amplitude (U); the default 1 gives dB re 1 U^2 (for acceleration, re 1 (m/s^2)^2).
+        Reference amplitude (U); the default 1 gives dB re 1 U^2 (for an acceleration,
+        dB re 1 (m/s^2)^2).
 
     Returns
     -------

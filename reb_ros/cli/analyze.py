@@ -13,8 +13,8 @@ from __future__ import annotations
 import argparse
 import json
 import math
-import sys
 from pathlib import Path
+import sys
 from typing import Any
 
 from reb_ros.analysis import analyze, mean_after, plot_report
@@ -69,7 +69,7 @@ def expected_frequencies(
     data: Any, shaft_speed: float, origin: str = '<bag>',
 ) -> dict[str, float] | None:
     """
-    Expected fault frequencies of the bag's bearing at a shaft speed.
+    Compute the expected fault frequencies of the bag's bearing at a shaft speed.
 
     Parameters
     ----------

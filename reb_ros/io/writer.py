@@ -563,7 +563,7 @@ class _Scan:
     reason: str
 
 
-def scan_mcap(path: Path) -> _Scan:
+def _scan_mcap(path: Path) -> _Scan:
     """
     Walk an MCAP record by record, stopping at the first truncated or corrupt record.
 
@@ -708,7 +708,7 @@ def recover_bag(path: PathLike) -> RecoveryReport:
     if not path.is_dir():
         raise BagError(f'Cannot recover the bag {str(path)!r}: it is not a directory.')
     mcap_path = _find_mcap(path)
-    scan = scan_mcap(mcap_path)
+    scan = _scan_mcap(mcap_path)
     names = {cid: ch.topic for cid, ch in scan.channels.items()}
     types = {cid: scan.schemas[ch.schema_id].name if ch.schema_id in scan.schemas else ''
              for cid, ch in scan.channels.items()}

@@ -5,9 +5,9 @@ A spec is a YAML mapping whose keys are the field names of :class:`BearingSpec` 
 dataclasses (SI units). Every failure is a :class:`SpecError` with a one-line message naming
 the origin, the dotted key (``inner_ring.groove_radius``), the value and the reason.
 
-Numbers in YAML: PyYAML (YAML 1.1) reads ``207e9`` and ``207.0e9`` as *strings*; exponent
-notation needs a dot and a signed exponent (``207.0e+9``, ``7.94e-3``). Strings are never taken
-as numbers; the error message says how to write the value.
+Numbers in YAML: plain PyYAML (YAML 1.1) reads ``207e9`` as a *string*; the loader here adds
+the YAML 1.2 float forms, so ``207e9``, ``7.94e-3`` and ``207.0e+9`` are all numbers. A quoted
+number (``'207e9'``) stays a string and is rejected with a hint to drop the quotes.
 """
 
 from __future__ import annotations
@@ -15,6 +15,7 @@ from __future__ import annotations
 import dataclasses
 import difflib
 import math
+import re
 from pathlib import Path
 import typing
 
@@ -129,7 +130,7 @@ def load_spec_text(text: str, origin: str = '<string>') -> BearingSpec:
 
     """
     try:
-        data = yaml.safe_load(text)
+        data = yaml.load(text, Loader=_Loader)  # noqa: S506 - a SafeLoader subclass
     except yaml.YAMLError as exc:
         where = ''
         mark = getattr(exc, 'problem_mark', None)
@@ -322,9 +323,23 @@ def _number(value: typing.Any, key: str) -> float:
     return result
 
 
+class _Loader(yaml.SafeLoader):
+    """SafeLoader that also reads YAML 1.2 floats such as ``207e9`` (YAML 1.1 does not)."""
+
+
+_Loader.add_implicit_resolver(
+    'tag:yaml.org,2002:float',
+    re.compile(r'''^(?:[-+]?(?:[0-9][0-9_]*)(?:\.[0-9_]*)?[eE][-+]?[0-9]+
+                    |[-+]?\.[0-9_]+(?:[eE][-+]?[0-9]+)?
+                    |[-+]?[0-9][0-9_]*\.[0-9_]*(?:[eE][-+]?[0-9]+)?
+                    |[-+]?\.(?:inf|Inf|INF)
+                    |\.(?:nan|NaN|NAN))$''', re.X),
+    list('-+0123456789.'))
+
+
 def _safe_scalar(text: str) -> typing.Any:
     try:
-        return yaml.safe_load(text)
+        return yaml.load(text, Loader=_Loader)  # noqa: S506 - a SafeLoader subclass
     except yaml.YAMLError:
         return None
 
@@ -461,6 +476,12 @@ def _validate(spec: BearingSpec) -> BearingSpec:  # noqa: C901 - a flat list of 
     for fld in ('radial_stiffness', 'axial_stiffness', 'elastic_modulus', 'density', 'mass'):
         _positive(f'cage.{fld}', getattr(cage, fld))
     _poisson('cage.poisson_ratio', cage.poisson_ratio)
+    if not cage.radial_clearance < 0.5 * cage.pocket_clearance:
+        msg = (f'cage.radial_clearance = {_show(cage.radial_clearance)} must be smaller than '
+               f'the radial pocket play cage.pocket_clearance / 2 = '
+               f'{0.5 * cage.pocket_clearance!r}: otherwise the balls, not the '
+               f'{cage.guidance} ring land, guide the cage.')
+        raise SpecError(msg)
 
     for fld in dataclasses.fields(spec.lubricant):
         _positive(f'lubricant.{fld.name}', getattr(spec.lubricant, fld.name))

@@ -63,7 +63,10 @@ class Cage:
 
     guidance: str = 'outer'            # ring whose land guides the cage: inner | outer
     pocket_clearance: float = 0.15e-3  # pocket diameter minus ball diameter (m)
-    radial_clearance: float = 0.3e-3   # c_r of eq. 7 (m)
+    # c_r of eq. 7 (m). A ring-guided cage needs c_r below the radial pocket play
+    # (pocket_clearance / 2), otherwise the balls, not the land, guide it; with c_r = 0.3 mm the
+    # cage hung on the side balls and ran 1 % above its kinematic speed (measured, see README).
+    radial_clearance: float = 0.05e-3
     axial_clearance: float = 0.5e-3    # c_a of eq. 8 (m)
     radial_stiffness: float = 5.0e6    # k_r of eq. 7 (N/m)
     axial_stiffness: float = 5.0e6     # k_a of eq. 8 (N/m)
