@@ -130,4 +130,83 @@ def initial_state(model: Model, force: np.ndarray, omega: float,
         y[ob + L.S_V] = -omega_cage * p[1]
         y[ob + L.S_V + 1] = omega_cage * p[0]
         y[ob + L.S_W + 2] = omega_ball
+    if static and np.any(total):
+        y = refine_static(model, y, force)
     return y
+
+
+def refine_static(model: Model, y: np.ndarray, force: np.ndarray) -> np.ndarray:
+    """
+    Refine the static start with the kernel's own contact geometry.
+
+    The centre-line solution above takes the inner groove centre at the ball's azimuth about
+    the bearing axis; the kernel (eq. 3) takes it in the ball's radial plane of the displaced
+    ring, which changes the off-axis loads by a few per cent. Here the inner-ring translation
+    and the radial and axial position of every loaded ball are solved so that the frictionless
+    right-hand side gives zero force on them (tangential ball forces are left to the cage).
+    """
+    from ..kernels.stepper import evaluate
+
+    z = model.z
+    par = model.par.copy()
+    par[L.P_FRIC] = 0.0
+    par[L.P_CEFAC] = 0.0
+    par[L.P_PFAC] = 0.0
+    par[L.P_MAXPEN] = np.inf
+    nbody = 3 + z
+    rot = np.zeros((nbody, 3, 3))
+    frc = np.zeros((nbody, 3))
+    mom = np.zeros((nbody, 3))
+    wg = np.zeros((nbody, 3))
+    diag = np.zeros(L.n_diag(z))
+    vimp = np.zeros((2, 3 * z))
+    vimp[0] = par[L.P_VIMP]
+    sp_t, sp_v = np.zeros(1), np.zeros((1, 1))
+    ld_t = np.zeros(1)
+    ld_v = np.concatenate([np.asarray(force, dtype=float), np.zeros(3)]).reshape(1, 6)
+    base = y.copy()
+    for b in range(nbody):                       # a static evaluation: no velocities
+        base[b * L.NB + L.S_V:b * L.NB + L.S_V + 6] = 0.0
+    dy = np.zeros_like(base)
+    evaluate(0.0, base.copy(), dy, par, model.mass, model.inertia, model.kh, model.ch,
+             model.dmg, sp_t, sp_v, ld_t, ld_v, vimp, diag, rot, frc, mom, wg)
+    loaded = [j for j in range(z) if diag[6 * z + j] > 0.0 and diag[7 * z + j] > 0.0]
+    if not loaded:
+        return y
+    radial = []
+    for j in loaded:
+        p = base[(L.B_BALL0 + j) * L.NB:(L.B_BALL0 + j) * L.NB + 2]
+        radial.append(p / np.linalg.norm(p))
+    scale = 1e-6
+    f_scale = max(float(np.linalg.norm(force)), 1.0)
+    oi = L.B_IN * L.NB
+
+    def state(x):
+        s = base.copy()
+        s[oi:oi + 3] += x[:3] * scale
+        for k, j in enumerate(loaded):
+            ob = (L.B_BALL0 + j) * L.NB
+            s[ob:ob + 2] += radial[k] * x[3 + 2 * k] * scale
+            s[ob + 2] += x[4 + 2 * k] * scale
+        return s
+
+    def residual(x):
+        s = state(x)
+        evaluate(0.0, s, dy, par, model.mass, model.inertia, model.kh, model.ch, model.dmg,
+                 sp_t, sp_v, ld_t, ld_v, vimp, diag, rot, frc, mom, wg)
+        r = [model.mass[L.B_IN] * dy[oi + L.S_V + k] for k in range(3)]
+        for k, j in enumerate(loaded):
+            ob = (L.B_BALL0 + j) * L.NB
+            m_b = model.mass[L.B_BALL0 + j]
+            r.append(m_b * float(np.dot(dy[ob + L.S_V:ob + L.S_V + 2], radial[k])))
+            r.append(m_b * dy[ob + L.S_V + 2])
+        return np.asarray(r) / f_scale
+
+    sol = root(residual, np.zeros(3 + 2 * len(loaded)), method='hybr',
+               options={'xtol': 1e-12})
+    if not np.all(np.isfinite(sol.x)) or np.max(np.abs(residual(sol.x))) > 1e-6:
+        return y                               # keep the centre-line start
+    out = state(sol.x)
+    for b in range(nbody):                       # restore the kinematic velocities
+        out[b * L.NB + L.S_V:b * L.NB + L.S_V + 6] = y[b * L.NB + L.S_V:b * L.NB + L.S_V + 6]
+    return out

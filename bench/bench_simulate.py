@@ -1,0 +1,240 @@
+"""
+Real-time factor of ``reb simulate er16k``, healthy and with an outer-race spall, in one run.
+
+Three simulators of the same bearing and operating point as ``reb simulate er16k`` (200 rpm,
+1600 N radial, 10240 Hz output, blocks of 1024 samples) advance in turns, one block each per
+round, so that a change in machine load during the run falls on all of them alike:
+
+- ``healthy``: no defect;
+- ``damaged``: ``--damage outer:width=0.0847,depth=0.13e-3`` (psi = 0.0847 rad, h = 0.13 mm);
+- ``damaged+bag``: the same defect, every block also written with :class:`BagWriter` to a
+  temporary bag (the writer's wall time is also measured on its own).
+
+The two damaged runs start from the same state and run the same code, so they compute the same
+trajectory; the difference of their wall times is the cost of the bag. The JIT is warmed up
+first with a one-sample advance, timed separately (compile, or load from numba's cache).
+
+Run: ``.venv/bin/python bench/bench_simulate.py`` or
+``PYTHONPATH=. /tmp/dev/bin/python bench/bench_simulate.py``; ``--json`` prints only the JSON
+line.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import platform
+import shlex
+import sys
+import tempfile
+import time
+
+BEARING = 'er16k'
+DAMAGE = 'outer:width=0.0847,depth=0.13e-3'
+
+
+def _config(damage: list[str]):
+    """The RunConfig that ``reb simulate er16k [--damage ...]`` would build (its defaults)."""
+    from reb_ros.cli import simulate
+
+    parser = argparse.ArgumentParser()
+    simulate.add_arguments(parser)
+    argv = [BEARING, '--duration', '1', '--out', 'unused']
+    for d in damage:
+        argv += ['--damage', d]
+    args = parser.parse_args(argv)
+    return simulate.run_config(args), args.block
+
+
+class _Run:
+    """One simulator and its accumulated wall and CPU time."""
+
+    def __init__(self, name: str, spec, config, bag_dir: str | None) -> None:
+        from reb_ros.sim.simulator import Simulator
+
+        self.name = name
+        self.sim = Simulator(spec, config)
+        self.wall = 0.0
+        self.cpu = 0.0
+        self.write_wall = 0.0
+        self.samples = 0
+        self.writer = None
+        if bag_dir is not None:
+            from reb_ros.io import BagWriter
+
+            t0 = time.perf_counter()
+            self.writer = BagWriter(bag_dir, metadata={'reb.bench': name},
+                                    z=spec.rolling_element.count)
+            dt = time.perf_counter() - t0
+            self.write_wall += dt
+            self.wall += dt
+
+    def step(self, n: int) -> None:
+        w0, c0 = time.perf_counter(), time.process_time()
+        block = self.sim.advance(n)
+        if self.writer is not None:
+            w1 = time.perf_counter()
+            self.writer.write_block(block)
+            self.write_wall += time.perf_counter() - w1
+        self.wall += time.perf_counter() - w0
+        self.cpu += time.process_time() - c0
+        self.samples += n
+
+    def close(self) -> None:
+        if self.writer is not None:
+            w0, c0 = time.perf_counter(), time.process_time()
+            self.writer.close()
+            dt = time.perf_counter() - w0
+            self.write_wall += dt
+            self.wall += dt
+            self.cpu += time.process_time() - c0
+
+    def simulated(self) -> float:
+        return self.samples * self.sim.sample_dt
+
+
+def _cache_stats() -> dict:
+    from reb_ros.kernels.stepper import advance_rk4
+
+    stats = getattr(advance_rk4, 'stats', None)
+    if stats is None:
+        return {}
+    return {'cache_hits': int(sum(stats.cache_hits.values())),
+            'cache_misses': int(sum(stats.cache_misses.values()))}
+
+
+def measure(duration: float) -> dict:
+    """Run the benchmark for ``duration`` simulated seconds per run; return the results."""
+    t_imp = time.perf_counter()
+    import reb_ros
+    from reb_ros.sim.simulator import Simulator
+    from reb_ros.spec import load_spec
+    import_s = time.perf_counter() - t_imp
+
+    spec = load_spec(BEARING)
+    healthy_cfg, block = _config([])
+    damaged_cfg, _ = _config([DAMAGE])
+
+    # Warm-up: the first advance compiles the kernels (or loads them from numba's cache).
+    t0 = time.perf_counter()
+    warm = Simulator(spec, healthy_cfg)
+    build_s = time.perf_counter() - t0
+    t1 = time.perf_counter()
+    warm.advance(1)
+    first_call_s = time.perf_counter() - t1
+    t2 = time.perf_counter()
+    warm.advance(1)
+    second_call_s = time.perf_counter() - t2
+    cache = _cache_stats()
+
+    with tempfile.TemporaryDirectory(prefix='reb_bench_') as tmp:
+        runs = [_Run('healthy', spec, healthy_cfg, None),
+                _Run('damaged', spec, damaged_cfg, None),
+                _Run('damaged+bag', spec, damaged_cfg, os.path.join(tmp, 'bag'))]
+        n_total = int(round(duration * healthy_cfg.sample_rate))
+        done = 0
+        while done < n_total:
+            n = min(block, n_total - done)
+            for r in runs:
+                r.step(n)
+            done += n
+        for r in runs:
+            r.close()
+        bag_bytes = sum(os.path.getsize(os.path.join(d, f))
+                        for d, _, fs in os.walk(os.path.join(tmp, 'bag')) for f in fs)
+
+    healthy, damaged, bagged = runs
+    sim_s = healthy.simulated()
+    sim0 = healthy.sim
+
+    def rtf(r: _Run) -> float:
+        return r.simulated() / r.wall
+
+    result = {
+        'bench': 'bench_simulate',
+        'bearing': BEARING,
+        'damage': DAMAGE,
+        'simulated_s': sim_s,
+        'sample_rate_hz': healthy_cfg.sample_rate,
+        'block': block,
+        'step_s': sim0.h,
+        'steps_per_sample': sim0.n_sub,
+        'import_s': import_s,
+        'build_s': build_s,
+        'first_call_s': first_call_s,
+        'second_call_s': second_call_s,
+        'jit_cache': cache,
+        'wall_s': {r.name: r.wall for r in runs},
+        'cpu_s': {r.name: r.cpu for r in runs},
+        'rtf_healthy': rtf(healthy),
+        'rtf_damaged': rtf(damaged),
+        'rtf_damaged_bag': rtf(bagged),
+        'rtf_healthy_cpu': sim_s / healthy.cpu,
+        'rtf_damaged_cpu': damaged.simulated() / damaged.cpu,
+        'damaged_over_healthy': healthy.wall / damaged.wall,
+        'writer_overhead_pct': 100.0 * (bagged.wall - damaged.wall) / damaged.wall,
+        'writer_own_time_pct': 100.0 * bagged.write_wall / (bagged.wall - bagged.write_wall),
+        'writer_s': bagged.write_wall,
+        'bag_bytes': bag_bytes,
+        'us_per_step_healthy': 1e6 * healthy.wall / (healthy.samples * sim0.n_sub),
+        'us_per_step_damaged': 1e6 * damaged.wall / (damaged.samples * sim0.n_sub),
+        'reb_ros': os.path.dirname(reb_ros.__file__),
+        'python': sys.executable,
+        'machine': f'{platform.machine()} {platform.processor() or ""}'.strip(),
+        'cpus': os.cpu_count(),
+        'command': shlex.join([sys.executable, *sys.argv]),
+    }
+    return result
+
+
+def table(r: dict) -> str:
+    """Format the results as a small text table."""
+    cache = r['jit_cache']
+    jit = (f'(numba cache: {cache["cache_hits"]} hit, {cache["cache_misses"]} miss)'
+           if cache else '')
+    w, c = r['wall_s'], r['cpu_s']
+    lines = [
+        f'reb simulate {r["bearing"]}: {r["simulated_s"]:g} s simulated per run, '
+        f'{r["sample_rate_hz"]:g} Hz, RK4 h = {r["step_s"]:.4e} s ({r["steps_per_sample"]} '
+        f'steps/sample), blocks of {r["block"]}',
+        f'import {r["import_s"]:.2f} s; Simulator() {r["build_s"]:.2f} s; first advance(1) '
+        f'{r["first_call_s"]:.2f} s {jit}; second advance(1) {1e3 * r["second_call_s"]:.2f} ms',
+        '',
+        f'{"run":<14}{"wall s":>9}{"cpu s":>9}{"RTF wall":>10}{"RTF cpu":>9}{"us/step":>9}',
+    ]
+    for name in ('healthy', 'damaged', 'damaged+bag'):
+        us = 1e6 * w[name] / (r['simulated_s'] * r['sample_rate_hz'] * r['steps_per_sample'])
+        lines.append(f'{name:<14}{w[name]:>9.2f}{c[name]:>9.2f}'
+                     f'{r["simulated_s"] / w[name]:>10.4f}{r["simulated_s"] / c[name]:>9.4f}'
+                     f'{us:>9.2f}')
+    lines += [
+        '',
+        f'RTF healthy            {r["rtf_healthy"]:.4f}',
+        f'RTF damaged            {r["rtf_damaged"]:.4f}',
+        f'damaged / healthy      {r["damaged_over_healthy"]:.3f}  (RTF ratio)',
+        f'writer overhead        {r["writer_overhead_pct"]:+.1f} %  (damaged+bag vs damaged '
+        f'wall); writer calls alone {r["writer_own_time_pct"]:.1f} % '
+        f'({r["writer_s"]:.2f} s, bag {r["bag_bytes"] / 1e6:.1f} MB)',
+    ]
+    return '\n'.join(lines)
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Run the benchmark and print the table and a JSON line."""
+    parser = argparse.ArgumentParser(description=__doc__.strip().splitlines()[0])
+    parser.add_argument('--duration', type=float, default=0.5,
+                        help='simulated seconds per run (default 0.5)')
+    parser.add_argument('--json', action='store_true', help='print only the JSON line')
+    args = parser.parse_args(argv)
+    if not args.duration > 0:
+        parser.error(f'--duration={args.duration!r} must be positive.')
+    result = measure(args.duration)
+    if not args.json:
+        print(table(result))
+    print(json.dumps(result, sort_keys=True))
+    return 0
+
+
+if __name__ == '__main__':
+    sys.exit(main())

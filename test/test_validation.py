@@ -1,0 +1,166 @@
+"""
+Validation of the multi-body model against the paper's first case study and Hertz statics.
+
+References
+----------
+Leturiondo, Salgado, Galar, section 4.1: ER16K, 200 rpm, 1600 N, spall psi = 0.0847 rad,
+h = 0.13 mm on the outer or the inner race; BPFO / BPFI of eq. 11-12 and the cage speed of
+eq. 13. Expected values here come from the model's own geometry (pitch diameter from its
+raceways), computed in this file, not by the package.
+Harris & Kotzalas, Essential Concepts, ch. 7: static load distribution of a radially loaded
+bearing, Stribeck's Q_max = 4.37 F_r / Z at zero clearance.
+"""
+
+import dataclasses
+import math
+from types import SimpleNamespace
+
+import numpy as np
+import pytest
+from scipy.optimize import brentq
+from scipy.special import ellipe, ellipk
+
+from reb_ros.analysis import analyze
+from reb_ros.model.build import Defect
+from reb_ros.sim.simulator import constant, RunConfig, Simulator
+from reb_ros.spec import load_spec
+
+SPEED = 200.0 * math.pi / 30.0
+FR = 1600.0
+DURATION = 3.0
+SKIP = 0.3
+
+# ER16K, paper Table 4.
+Z, D, DI, DO, RG = 9, 7.94e-3, 31.38e-3, 47.26e-3, 4.1e-3
+E, NU = 207e9, 0.3
+
+
+def own_kinematics(omega: float) -> dict:
+    """Eq. 11-13 with the pitch diameter of the raceways (zero clearance: beta = 0)."""
+    d_pw = 0.5 * (DI + DO)
+    n_i = omega / (2 * math.pi)
+    g = D / d_pw
+    return {'shaft': n_i, 'ftf': 0.5 * n_i * (1 - g), 'bpfo': Z * 0.5 * n_i * (1 - g),
+            'bpfi': Z * 0.5 * n_i * (1 + g), 'bsf2': d_pw / D * n_i * (1 - g * g)}
+
+
+def run(defects=(), duration=DURATION, **config):
+    spec = load_spec('er16k')
+    sim = Simulator(spec, RunConfig(defects=tuple(defects), **config))
+    blocks = [sim.advance(2048) for _ in range(int(round(duration * 10240 / 2048)))]
+    acc = np.concatenate([b.acceleration for b in blocks])
+    t = np.concatenate([b.times for b in blocks])
+    return SimpleNamespace(
+        sample_rate=10240.0, vibration_t=t, vibration=acc,
+        cage_t=t, cage_speed=np.concatenate([b.cage_speed for b in blocks]),
+        shaft_t=t, shaft_speed=np.concatenate([b.shaft_speed for b in blocks]),
+        metadata={}, loads=np.concatenate([b.load_inner for b in blocks]),
+        position=np.concatenate([b.ring_position for b in blocks]))
+
+
+def fault_report(data):
+    kin = own_kinematics(SPEED)
+    return analyze(data, {k: kin[k] for k in ('bpfo', 'bpfi', 'bsf2', 'shaft')}, skip=SKIP)
+
+
+def check_cage(data):
+    kin = 2 * math.pi * own_kinematics(SPEED)['ftf']
+    sel = data.cage_t >= SKIP
+    ratio = data.cage_speed[sel].mean() / kin - 1.0
+    assert abs(ratio) < 0.01, f'mean cage speed off the no-slip value by {100 * ratio:.3f} %'
+    assert ratio < 0.002, f'cage faster than kinematic by {100 * ratio:.3f} %'
+    return ratio
+
+
+@pytest.mark.slow
+def test_outer_race_spall_shows_bpfo_in_the_envelope():
+    data = run([Defect('outer', 0.0847, 0.13e-3)])
+    rep = fault_report(data)
+    kin = own_kinematics(SPEED)
+    found = rep.estimated_hz['bpfo']
+    assert abs(found / kin['bpfo'] - 1) < 0.01, (found, kin['bpfo'])
+    assert rep.detected['bpfo'] and not rep.detected['bpfi']
+    check_cage(data)
+
+
+@pytest.mark.slow
+def test_inner_race_spall_shows_bpfi_in_the_envelope():
+    data = run([Defect('inner', 0.0847, 0.13e-3)])
+    rep = fault_report(data)
+    kin = own_kinematics(SPEED)
+    found = rep.estimated_hz['bpfi']
+    assert abs(found / kin['bpfi'] - 1) < 0.01, (found, kin['bpfi'])
+    assert rep.detected['bpfi'] and not rep.detected['bpfo']
+    check_cage(data)
+
+
+@pytest.mark.slow
+def test_healthy_bearing_has_no_fault_peak_and_rolls_kinematically():
+    healthy = run()
+    rep = fault_report(healthy)
+    assert not rep.detected['bpfo'] and not rep.detected['bpfi']
+    ratios = [h.ratio for h in rep.hits if h.name == 'bpfo']
+    # A peak/median ratio of 3 is the detection threshold; a healthy bearing stays below it.
+    assert max(ratios) < 3.0, ratios
+    check_cage(healthy)
+
+
+def hertz_constant(rho_x: float, rho_y: float) -> float:
+    """Independent Hertz point-contact constant (Hamrock & Brewe 1983, exact ellipticity)."""
+    e_eff = E / (1 - NU ** 2)          # 2 / ((1-nu^2)/E + (1-nu^2)/E)
+    r_x, r_y = 1 / rho_x, 1 / rho_y
+    ratio = max(r_x, r_y) / min(r_x, r_y)
+
+    def f(k):
+        m = 1 - 1 / k ** 2
+        return (ellipe(m) / (1 - m) - ellipk(m)) / (ellipk(m) - ellipe(m)) - ratio
+
+    k = brentq(f, 1.0001, 100.0, xtol=1e-14)
+    m = 1 - 1 / k ** 2
+    r = 1 / (rho_x + rho_y)
+    return math.pi * k * e_eff * math.sqrt(2 * ellipe(m) * r / (9 * ellipk(m) ** 3))
+
+
+def independent_static_deflection(fr: float) -> tuple[float, float]:
+    """Load distribution sum_j K (delta cos psi_j)^1.5 cos psi_j = F_r, ball 0 on the load."""
+    k_i = hertz_constant(2 / D + 2 / DI, 2 / D - 1 / RG)
+    k_o = hertz_constant(2 / D - 2 / DO, 2 / D - 1 / RG)
+    k = (1 / (k_i ** (-2 / 3) + k_o ** (-2 / 3))) ** 1.5
+    psi = 2 * np.pi * np.arange(Z) / Z
+    c = np.cos(psi)
+
+    def g(delta):
+        return np.sum(k * np.clip(delta * c, 0, None) ** 1.5 * c) - fr
+
+    delta = brentq(g, 1e-9, 1e-3, xtol=1e-16)
+    return delta, k * delta ** 1.5
+
+
+@pytest.fixture(scope='module')
+def settled():
+    """Speed 0, no gravity, started from the unloaded geometry: the ring settles on the balls."""
+    spec = dataclasses.replace(load_spec('er16k'), gravity=False)
+    sim = Simulator(spec, RunConfig(speed=constant(0.0), static_start=False))
+    blocks = [sim.advance(512) for _ in range(6)]
+    tail = blocks[-2:]
+    return SimpleNamespace(
+        y=np.concatenate([b.ring_position[:, 1] for b in tail]),
+        q=np.concatenate([b.load_inner for b in tail]), first=blocks[0].ring_position[:, 1])
+
+
+def test_static_displacement_matches_independent_load_distribution(settled):
+    delta, _ = independent_static_deflection(FR)
+    measured = -settled.y.mean()
+    assert abs(measured / delta - 1) < 0.01, (measured, delta)
+    # It did settle from the unloaded start (not a copy of a pre-solved state).
+    assert abs(settled.first[0]) < 0.05 * delta
+    assert settled.y.std() < 0.01 * delta
+
+
+def test_most_loaded_ball_carries_stribeck_load(settled):
+    _, q_max = independent_static_deflection(FR)
+    measured = settled.q[:, 0].mean()
+    assert abs(measured / q_max - 1) < 0.01, (measured, q_max)
+    # Stribeck's 4.37 F_r / Z holds for many balls at zero clearance; for Z = 9 the discrete
+    # sum gives 4.386 F_r / Z, and the exact groove geometry adds a few tenths of a per cent.
+    assert abs(measured / (4.37 * FR / Z) - 1) < 0.02
