@@ -12,7 +12,9 @@ round, so that a change in machine load during the run falls on all of them alik
 
 The two damaged runs start from the same state and run the same code, so they compute the same
 trajectory; the difference of their wall times is the cost of the bag. The JIT is warmed up
-first with a one-sample advance, timed separately (compile, or load from numba's cache).
+first with a one-sample advance, timed separately (in this process the kernels may come from
+numba's on-disk cache); a child process with an empty ``NUMBA_CACHE_DIR`` times the cold compile
+(``--no-cold`` skips it).
 
 Run: ``.venv/bin/python bench/bench_simulate.py`` or
 ``PYTHONPATH=. /tmp/dev/bin/python bench/bench_simulate.py``; ``--json`` prints only the JSON
@@ -26,6 +28,7 @@ import json
 import os
 import platform
 import shlex
+import subprocess
 import sys
 import tempfile
 import time
@@ -35,7 +38,7 @@ DAMAGE = 'outer:width=0.0847,depth=0.13e-3'
 
 
 def _config(damage: list[str]):
-    """The RunConfig that ``reb simulate er16k [--damage ...]`` would build (its defaults)."""
+    """Return the RunConfig and block size that ``reb simulate er16k [--damage ...]`` uses."""
     from reb_ros.cli import simulate
 
     parser = argparse.ArgumentParser()
@@ -104,29 +107,49 @@ def _cache_stats() -> dict:
             'cache_misses': int(sum(stats.cache_misses.values()))}
 
 
-def measure(duration: float) -> dict:
-    """Run the benchmark for ``duration`` simulated seconds per run; return the results."""
-    t_imp = time.perf_counter()
-    import reb_ros
+def _first_call() -> dict:
+    """Time the import, ``Simulator()`` and the first ``advance(1)`` of a healthy run (s)."""
+    t0 = time.perf_counter()
     from reb_ros.sim.simulator import Simulator
     from reb_ros.spec import load_spec
-    import_s = time.perf_counter() - t_imp
+    t1 = time.perf_counter()
+    spec = load_spec(BEARING)
+    config, _ = _config([])
+    t2 = time.perf_counter()
+    sim = Simulator(spec, config)
+    t3 = time.perf_counter()
+    sim.advance(1)
+    t4 = time.perf_counter()
+    sim.advance(1)
+    t5 = time.perf_counter()
+    return {'import_s': t1 - t0, 'build_s': t3 - t2, 'first_call_s': t4 - t3,
+            'second_call_s': t5 - t4, 'jit_cache': _cache_stats()}
+
+
+def _cold() -> dict:
+    """Run :func:`_first_call` in a child process whose numba cache is empty."""
+    with tempfile.TemporaryDirectory(prefix='reb_bench_numba_') as cache:
+        env = dict(os.environ, NUMBA_CACHE_DIR=cache)
+        proc = subprocess.run([sys.executable, os.path.abspath(__file__), '--cold-child'],
+                              env=env, capture_output=True, text=True, check=False)
+    if proc.returncode != 0:
+        return {'error': proc.stderr.strip().splitlines()[-1:]}
+    r = json.loads(proc.stdout.strip().splitlines()[-1])
+    r['compile_s'] = r['build_s'] + r['first_call_s']
+    return r
+
+
+def measure(duration: float, cold: bool = True) -> dict:
+    """Run the benchmark for ``duration`` simulated seconds per run; return the results."""
+    cold_r = _cold() if cold else None
+    # Warm-up: the first advance compiles the kernels (or loads them from numba's cache).
+    warm = _first_call()
+    import reb_ros
+    from reb_ros.spec import load_spec
 
     spec = load_spec(BEARING)
     healthy_cfg, block = _config([])
     damaged_cfg, _ = _config([DAMAGE])
-
-    # Warm-up: the first advance compiles the kernels (or loads them from numba's cache).
-    t0 = time.perf_counter()
-    warm = Simulator(spec, healthy_cfg)
-    build_s = time.perf_counter() - t0
-    t1 = time.perf_counter()
-    warm.advance(1)
-    first_call_s = time.perf_counter() - t1
-    t2 = time.perf_counter()
-    warm.advance(1)
-    second_call_s = time.perf_counter() - t2
-    cache = _cache_stats()
 
     with tempfile.TemporaryDirectory(prefix='reb_bench_') as tmp:
         runs = [_Run('healthy', spec, healthy_cfg, None),
@@ -160,11 +183,8 @@ def measure(duration: float) -> dict:
         'block': block,
         'step_s': sim0.h,
         'steps_per_sample': sim0.n_sub,
-        'import_s': import_s,
-        'build_s': build_s,
-        'first_call_s': first_call_s,
-        'second_call_s': second_call_s,
-        'jit_cache': cache,
+        'warm_start': warm,
+        'cold_start': cold_r,
         'wall_s': {r.name: r.wall for r in runs},
         'cpu_s': {r.name: r.cpu for r in runs},
         'rtf_healthy': rtf(healthy),
@@ -173,8 +193,10 @@ def measure(duration: float) -> dict:
         'rtf_healthy_cpu': sim_s / healthy.cpu,
         'rtf_damaged_cpu': damaged.simulated() / damaged.cpu,
         'damaged_over_healthy': healthy.wall / damaged.wall,
-        'writer_overhead_pct': 100.0 * (bagged.wall - damaged.wall) / damaged.wall,
-        'writer_own_time_pct': 100.0 * bagged.write_wall / (bagged.wall - bagged.write_wall),
+        # The writer's own time over the same run's simulation time: robust to machine load.
+        'writer_overhead_pct': 100.0 * bagged.write_wall / (bagged.wall - bagged.write_wall),
+        # The wall-time difference of the two damaged runs: what a user sees, but noisier.
+        'writer_wall_diff_pct': 100.0 * (bagged.wall - damaged.wall) / damaged.wall,
         'writer_s': bagged.write_wall,
         'bag_bytes': bag_bytes,
         'us_per_step_healthy': 1e6 * healthy.wall / (healthy.samples * sim0.n_sub),
@@ -190,16 +212,27 @@ def measure(duration: float) -> dict:
 
 def table(r: dict) -> str:
     """Format the results as a small text table."""
-    cache = r['jit_cache']
-    jit = (f'(numba cache: {cache["cache_hits"]} hit, {cache["cache_misses"]} miss)'
-           if cache else '')
     w, c = r['wall_s'], r['cpu_s']
+    starts = []
+    for label, s in (('cold (empty numba cache)', r['cold_start']),
+                     ('this process', r['warm_start'])):
+        if s is None:
+            continue
+        if 'error' in s:
+            starts.append(f'{label}: failed: {s["error"]}')
+            continue
+        cache = s['jit_cache']
+        jit = (f', numba cache {cache["cache_hits"]} hit / {cache["cache_misses"]} miss'
+               if cache else '')
+        starts.append(f'{label:<25} import {s["import_s"]:.2f} s, Simulator() '
+                      f'{s["build_s"]:.2f} s, first advance(1) {s["first_call_s"]:.2f} s, '
+                      f'second {1e3 * s["second_call_s"]:.2f} ms{jit}')
     lines = [
         f'reb simulate {r["bearing"]}: {r["simulated_s"]:g} s simulated per run, '
         f'{r["sample_rate_hz"]:g} Hz, RK4 h = {r["step_s"]:.4e} s ({r["steps_per_sample"]} '
         f'steps/sample), blocks of {r["block"]}',
-        f'import {r["import_s"]:.2f} s; Simulator() {r["build_s"]:.2f} s; first advance(1) '
-        f'{r["first_call_s"]:.2f} s {jit}; second advance(1) {1e3 * r["second_call_s"]:.2f} ms',
+        *starts,
+        '(excluded from the runs below; Simulator() includes the initial static solution)',
         '',
         f'{"run":<14}{"wall s":>9}{"cpu s":>9}{"RTF wall":>10}{"RTF cpu":>9}{"us/step":>9}',
     ]
@@ -213,9 +246,11 @@ def table(r: dict) -> str:
         f'RTF healthy            {r["rtf_healthy"]:.4f}',
         f'RTF damaged            {r["rtf_damaged"]:.4f}',
         f'damaged / healthy      {r["damaged_over_healthy"]:.3f}  (RTF ratio)',
-        f'writer overhead        {r["writer_overhead_pct"]:+.1f} %  (damaged+bag vs damaged '
-        f'wall); writer calls alone {r["writer_own_time_pct"]:.1f} % '
-        f'({r["writer_s"]:.2f} s, bag {r["bag_bytes"] / 1e6:.1f} MB)',
+        f'writer overhead        {r["writer_overhead_pct"]:.1f} %  (BagWriter calls '
+        f'{r["writer_s"]:.2f} s over the run\'s simulation time; bag '
+        f'{r["bag_bytes"] / 1e6:.2f} MB)',
+        f'  damaged+bag vs damaged wall {r["writer_wall_diff_pct"]:+.1f} %  (includes machine '
+        'noise)',
     ]
     return '\n'.join(lines)
 
@@ -226,10 +261,16 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument('--duration', type=float, default=0.5,
                         help='simulated seconds per run (default 0.5)')
     parser.add_argument('--json', action='store_true', help='print only the JSON line')
+    parser.add_argument('--no-cold', action='store_true',
+                        help='skip the cold-compile child process (about 10 s)')
+    parser.add_argument('--cold-child', action='store_true', help=argparse.SUPPRESS)
     args = parser.parse_args(argv)
+    if args.cold_child:
+        print(json.dumps(_first_call()))
+        return 0
     if not args.duration > 0:
         parser.error(f'--duration={args.duration!r} must be positive.')
-    result = measure(args.duration)
+    result = measure(args.duration, cold=not args.no_cold)
     if not args.json:
         print(table(result))
     print(json.dumps(result, sort_keys=True))

@@ -21,6 +21,7 @@ from scipy.optimize import brentq
 from scipy.special import ellipe, ellipk
 
 from reb_ros.analysis import analyze
+from reb_ros.analysis.envelope import envelope_spectrum
 from reb_ros.model.build import Defect
 from reb_ros.sim.simulator import constant, RunConfig, Simulator
 from reb_ros.spec import load_spec
@@ -73,14 +74,29 @@ def check_cage(data):
 
 
 @pytest.mark.slow
-def test_outer_race_spall_shows_bpfo_in_the_envelope():
-    data = run([Defect('outer', 0.0847, 0.13e-3)])
-    rep = fault_report(data)
+def test_outer_race_spall_shows_bpfo_and_the_healthy_bearing_does_not():
     kin = own_kinematics(SPEED)
+    damaged = run([Defect('outer', 0.0847, 0.13e-3)])
+    rep = fault_report(damaged)
     found = rep.estimated_hz['bpfo']
     assert abs(found / kin['bpfo'] - 1) < 0.01, (found, kin['bpfo'])
     assert rep.detected['bpfo'] and not rep.detected['bpfi']
-    check_cage(data)
+    check_cage(damaged)
+
+    healthy = run()
+    rep_h = fault_report(healthy)
+    assert not rep_h.detected['bpfo'] and not rep_h.detected['bpfi']
+    check_cage(healthy)
+    # Same band for both: the one the analysis picked for the damaged signal.
+    amp = []
+    for data in (damaged, healthy):
+        sel = data.vibration_t >= SKIP
+        f, env, _ = envelope_spectrum(data.vibration[sel, 1], 10240.0, band=rep.band)
+        amp.append(max(env[np.abs(f - k * kin['bpfo']) < 0.02 * k * kin['bpfo']].max()
+                       for k in (1, 2, 3)))
+    ratio = amp[0] / amp[1]
+    print(f'BPFO envelope amplitude damaged / healthy = {ratio:.1f}')
+    assert ratio > 5.0, amp
 
 
 @pytest.mark.slow
@@ -92,17 +108,6 @@ def test_inner_race_spall_shows_bpfi_in_the_envelope():
     assert abs(found / kin['bpfi'] - 1) < 0.01, (found, kin['bpfi'])
     assert rep.detected['bpfi'] and not rep.detected['bpfo']
     check_cage(data)
-
-
-@pytest.mark.slow
-def test_healthy_bearing_has_no_fault_peak_and_rolls_kinematically():
-    healthy = run()
-    rep = fault_report(healthy)
-    assert not rep.detected['bpfo'] and not rep.detected['bpfi']
-    ratios = [h.ratio for h in rep.hits if h.name == 'bpfo']
-    # A peak/median ratio of 3 is the detection threshold; a healthy bearing stays below it.
-    assert max(ratios) < 3.0, ratios
-    check_cage(healthy)
 
 
 def hertz_constant(rho_x: float, rho_y: float) -> float:
