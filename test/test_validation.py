@@ -23,7 +23,7 @@ from scipy.special import ellipe, ellipk
 from reb_ros.analysis import analyze
 from reb_ros.analysis.envelope import envelope_spectrum
 from reb_ros.model.build import Defect
-from reb_ros.sim.simulator import constant, RunConfig, Simulator
+from reb_ros.sim.simulator import RunConfig, Simulator, constant
 from reb_ros.spec import load_spec
 
 SPEED = 200.0 * math.pi / 30.0

@@ -17,7 +17,7 @@ import time
 
 from ..errors import ModelError, RebError
 from ..model.build import Defect
-from ..sim.simulator import constant, Profile, RunConfig, Simulator
+from ..sim.simulator import Profile, RunConfig, Simulator, constant
 
 RPM = math.pi / 30.0
 
@@ -121,7 +121,8 @@ def _check_number(name: str, value: float, allow_zero: bool = True) -> None:
     if not math.isfinite(value):
         raise ModelError(f'{name}={value!r} is not a finite number.')
     if value < 0.0 or (value == 0.0 and not allow_zero):
-        raise ModelError(f'{name}={value!r} must be {"non-negative" if allow_zero else "positive"}.')
+        need = 'non-negative' if allow_zero else 'positive'
+        raise ModelError(f'{name}={value!r} must be {need}.')
 
 
 def run_config(args: argparse.Namespace) -> RunConfig:

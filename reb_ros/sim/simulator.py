@@ -16,8 +16,8 @@ import numpy as np
 
 from ..errors import IntegrationError, ModelError
 from ..kernels import layout as L
-from ..kernels.stepper import advance_rk4, evaluate, STATUS_NONFINITE, STATUS_OK
-from ..model.build import build, Defect, Model
+from ..kernels.stepper import STATUS_NONFINITE, STATUS_OK, advance_rk4, evaluate
+from ..model.build import Defect, Model, build
 from ..model.initial import initial_state
 from ..samples import SampleBlock
 from ..spec.schema import BearingSpec
@@ -49,7 +49,7 @@ class Profile:
 
 
 def constant(value, width: int = 1) -> Profile:
-    """A profile that holds one value forever."""
+    """Return a profile that holds one value forever."""
     return Profile(times=(0.0,), values=(tuple(np.broadcast_to(value, (width,)).tolist()),))
 
 
