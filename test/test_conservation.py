@@ -23,7 +23,7 @@ from scipy.spatial.transform import Rotation
 from reb_ros.kernels import layout as L
 from reb_ros.model.build import build
 from reb_ros.model.initial import initial_state
-from reb_ros.sim.simulator import constant, RunConfig, Simulator
+from reb_ros.sim.simulator import RunConfig, Simulator, constant
 from reb_ros.spec import load_spec
 
 DURATION = 0.02            # s

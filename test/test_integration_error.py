@@ -20,8 +20,9 @@ import pytest
 from reb_ros.cli import main
 from reb_ros.errors import IntegrationError
 from reb_ros.io import read_bag
-from reb_ros.sim.simulator import constant, RunConfig, Simulator
+from reb_ros.sim.simulator import RunConfig, Simulator, constant
 from reb_ros.spec import load_spec
+from reb_ros.spec.load import load_spec_text
 
 ROOT = Path(__file__).resolve().parents[1]
 FS = 10240.0
@@ -82,10 +83,6 @@ def test_an_impossible_load_fails_at_the_start_naming_the_contact():
     assert blocks == [] and err.partial_block.n == 0
 
 
-@pytest.mark.xfail(strict=True, reason=(
-    'Simulator.advance drops the last recorded sample on a non-finite failure inside a '
-    'sample interval: done = floor((t_fail - t0) / dt) counts only whole intervals, but the '
-    'row at the start of the failing interval was written (see the report).'))
 def test_a_blow_up_inside_a_sample_interval_keeps_the_sample_at_its_start():
     spec = load_spec('er16k')
     spec = dataclasses.replace(spec, solver=dataclasses.replace(spec.solver, time_step=1e-5))
@@ -124,9 +121,7 @@ def test_reb_simulate_exits_1_and_keeps_a_readable_bag(tmp_path):
     assert 1 <= n < round(0.05 * FS)
     assert n == pytest.approx(t_fail * FS, abs=1.0)
     assert np.all(np.isfinite(bag.vibration))
-    assert 'reb.spec' in bag.metadata
-    assert 'time_step: 0.0001' in bag.metadata['reb.spec'] or \
-        'time_step: 1.0e-04' in bag.metadata['reb.spec']
+    assert load_spec_text(bag.metadata['reb.spec']).solver.time_step == 1e-4
 
 
 def test_reb_simulate_with_an_impossible_load_leaves_an_empty_readable_bag(tmp_path, capsys):

@@ -21,7 +21,7 @@ from reb_ros.kernels import layout as L
 from reb_ros.kernels.rhs import spall_profile, traction_coefficient
 from reb_ros.kernels.stepper import evaluate
 from reb_ros.model import hertz
-from reb_ros.model.build import build, Defect
+from reb_ros.model.build import Defect, build
 from reb_ros.spec import load_spec
 
 CLEARANCE = 20e-6          # diametral clearance added to ER16K (m)

@@ -56,6 +56,8 @@ def parse_damage(text: str) -> Defect:
     """Parse ``SITE:width=RAD,depth=M[,position=RAD][,kind=spall|debris]``."""
     site, sep, rest = text.partition(':')
     site = site.strip()
+    if site not in ('outer', 'inner') and not (site.startswith('ball') and site[4:].isdigit()):
+        raise ModelError(f'--damage {text!r}: site {site!r} is not outer, inner or ball<k>.')
     if not sep or not rest:
         raise ModelError(f'--damage {text!r}: expected SITE:width=RAD,depth=M[,position=RAD].')
     values: dict[str, str] = {}
@@ -144,6 +146,11 @@ def run_config(args: argparse.Namespace) -> RunConfig:
     else:
         load = constant([0.0, -args.radial_load, args.axial_load, 0.0, 0.0, 0.0], 6)
     defects = tuple(parse_damage(d) for d in args.damage)
+    for text, dfc in zip(args.damage, defects):
+        try:
+            dfc.row(args.z)
+        except ModelError as exc:
+            raise ModelError(f'--damage {text!r}: {exc}') from None
     return RunConfig(speed=speed, load=load, sample_rate=args.sample_rate_hz, defects=defects,
                      sensor=args.sensor)
 
@@ -181,6 +188,7 @@ def run(args: argparse.Namespace) -> int:
     from ..spec import dump_spec, load_spec
 
     spec = load_spec(args.bearing)
+    args.z = spec.rolling_element.count
     config = run_config(args)
     out = Path(args.out)
     sim = Simulator(spec, config)

@@ -94,7 +94,8 @@ def advance_rk4(y, t0, h, n_sub, n_samples, sample_dt, par, mass, inertia, kh, c
     Advance y from t0 through n_samples sample intervals of n_sub RK4 steps of size h.
 
     Row k of ``out`` holds the outputs at t0 + k * sample_dt (before the k-th interval).
-    ``info`` (out, 3): [status, time of failure (s), contact or state index]. Returns the
+    ``info`` (out, 4): [status, time of failure (s), contact or state index, rows of ``out``
+    that are valid]. Returns the
     status: 0 ok, 1 non-finite state, 2 a deflection beyond ``P_MAXPEN``. On failure y holds
     the last finite state and rows up to the failing one are valid.
     """
@@ -105,6 +106,7 @@ def advance_rk4(y, t0, h, n_sub, n_samples, sample_dt, par, mass, inertia, kh, c
     info[0] = 0.0
     info[1] = 0.0
     info[2] = -1.0
+    info[3] = n_samples
     for row in range(n_samples):
         t_row = t0 + row * sample_dt
         for s in range(n_sub):
@@ -117,6 +119,7 @@ def advance_rk4(y, t0, h, n_sub, n_samples, sample_dt, par, mass, inertia, kh, c
                     info[0] = STATUS_PENETRATION
                     info[1] = t
                     info[2] = bad
+                    info[3] = row
                     return STATUS_PENETRATION
                 _record(t, y, k1, diag, rot, wg, par, out, row)
             _latch_impacts(diag, vimp, z, floor)
@@ -142,6 +145,7 @@ def advance_rk4(y, t0, h, n_sub, n_samples, sample_dt, par, mass, inertia, kh, c
             if not finite:
                 info[0] = STATUS_NONFINITE
                 info[1] = t + h
+                info[3] = row + 1
                 return STATUS_NONFINITE
             for i in range(n):
                 y[i] = ytmp[i]

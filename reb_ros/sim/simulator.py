@@ -140,7 +140,7 @@ class Simulator:
         self._wg = np.zeros((nbody, 3))
         n = self.y.size
         self._k = [np.zeros(n) for _ in range(5)]
-        self._info = np.zeros(3)
+        self._info = np.zeros(4)
         self.counters = Counters()
         self.status = 'running'
 
@@ -209,12 +209,7 @@ class Simulator:
                              self._sp_v, self._ld_t, self._ld_v, self.vimp, self.diag,
                              self._rot, self._frc, self._mom, self._wg, k1, k2, k3, k4, ytmp,
                              out, self._info)
-        if status == STATUS_OK:
-            done = n_samples
-        else:
-            t_fail = float(self._info[1])
-            done = int(max(0, math.floor((t_fail - t0) / self.sample_dt + 1e-9)))
-            done = min(done, n_samples)
+        done = int(self._info[3]) if status != STATUS_OK else n_samples
         self.counters.steps += done * self.n_sub
         self.counters.rhs_evaluations += done * self.n_sub * 4
         self.counters.samples += done
