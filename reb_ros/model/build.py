@@ -170,6 +170,9 @@ def build(spec: BearingSpec, defects: Sequence[Defect] = (), *, sensor: str = 'i
     par[L.P_MAXPEN] = spec.solver.max_penetration
     if sensor not in ('inner', 'outer'):
         raise ModelError(f'sensor={sensor!r} must be inner or outer.')
+    if sensor == 'outer' and spec.housing.kind == 'rigid':
+        raise ModelError("sensor='outer' needs housing.kind: flexible; a rigid housing holds the "
+                         'outer ring still, so its acceleration would be zero.')
     par[L.P_SENSOR] = L.B_IN if sensor == 'inner' else L.B_OUT
     par[L.P_NDMG] = len(defects)
     par[L.P_INFREE] = 1.0 if inner_free else 0.0
