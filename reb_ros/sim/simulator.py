@@ -16,11 +16,17 @@ import numpy as np
 
 from ..errors import IntegrationError, ModelError
 from ..kernels import layout as L
+from ..kernels.reduced import (
+    N_RED, N_RP, R_IN, R_OUT, RP_DIC, RP_GAMMA, RP_KS, RP_MI, RP_MO, RP_PSI0, advance_reduced,
+)
 from ..kernels.stepper import STATUS_NONFINITE, STATUS_OK, advance_rk4, evaluate
 from ..model.build import Defect, Model, build
 from ..model.initial import initial_state
 from ..samples import SampleBlock
 from ..spec.schema import BearingSpec
+
+
+FIDELITIES = ('full', 'reduced')
 
 
 def _finite(name: str, value: float) -> float:
@@ -94,6 +100,7 @@ class RunConfig:
     frictionless: bool = False
     drive: str = 'speed'
     static_start: bool = True
+    fidelity: str = 'full'            # full (multi-body) | reduced (quasi-static balls)
 
 
 class Simulator:
@@ -119,7 +126,12 @@ class Simulator:
             spec, tuple(config.defects), sensor=config.sensor,
             frictionless=config.frictionless, drive=config.drive)
         self.sample_dt = 1.0 / rate
-        self.n_sub = max(1, int(math.ceil(self.sample_dt / spec.solver.time_step - 1e-9)))
+        if config.fidelity not in FIDELITIES:
+            raise ModelError(f'fidelity={config.fidelity!r} must be one of '
+                             f'{", ".join(FIDELITIES)}.')
+        self.fidelity = config.fidelity
+        h_max = spec.solver.time_step if self.fidelity == 'full' else spec.solver.reduced_time_step
+        self.n_sub = max(1, int(math.ceil(self.sample_dt / h_max - 1e-9)))
         self.h = self.sample_dt / self.n_sub
         self._sp_t, self._sp_v = config.speed.arrays(1)
         self._ld_t, self._ld_v = config.load.arrays(6)
@@ -131,6 +143,9 @@ class Simulator:
             y0 = initial_state(self.model, self._ld_v[0, :3], float(self._sp_v[0, 0]),
                                static=config.static_start)
         self.y = np.array(y0, dtype=float)
+        if self.fidelity == 'reduced':
+            self.y, self._rpar = self._reduced_start(self.y)
+            self._loads = np.zeros(z)
         self.vimp = np.zeros((2, 3 * z))
         self.vimp[0, :] = spec.damping.impact_velocity_floor
         self.diag = np.zeros(L.n_diag(z))
@@ -176,6 +191,23 @@ class Simulator:
         return row, None
 
     # ------------------------------------------------------------------ stepping
+    def _reduced_start(self, y_full: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Reduced state and parameters from the full model's quasi-static start."""
+        m = self.model
+        rpar = np.zeros(N_RP)
+        rpar[RP_KS] = m.k_series
+        oc = L.B_CAGE * L.NB
+        rpar[RP_PSI0] = 2.0 * math.atan2(y_full[oc + L.S_Q + 3], y_full[oc + L.S_Q])
+        rpar[RP_GAMMA] = m.par[L.P_D] / m.d_pitch
+        rpar[RP_DIC] = m.d_pitch - m.par[L.P_D]
+        rpar[RP_MI] = m.mass[L.B_IN]
+        rpar[RP_MO] = m.mass[L.B_OUT]
+        y = np.zeros(N_RED)
+        oi, oo = L.B_IN * L.NB, L.B_OUT * L.NB
+        y[R_IN:R_IN + 3] = y_full[oi:oi + 3]
+        y[R_OUT:R_OUT + 3] = y_full[oo:oo + 3]
+        return y, rpar
+
     def derivative(self) -> np.ndarray:
         """Right-hand side at the present state (also refreshes ``diag``)."""
         dy = np.zeros_like(self.y)
@@ -204,11 +236,17 @@ class Simulator:
         out = np.zeros((n_samples, L.n_out(z)))
         k1, k2, k3, k4, ytmp = self._k
         t0 = self.t
-        status = advance_rk4(self.y, t0, self.h, self.n_sub, n_samples, self.sample_dt,
-                             m.par, m.mass, m.inertia, m.kh, m.ch, m.dmg, self._sp_t,
-                             self._sp_v, self._ld_t, self._ld_v, self.vimp, self.diag,
-                             self._rot, self._frc, self._mom, self._wg, k1, k2, k3, k4, ytmp,
-                             out, self._info)
+        if self.fidelity == 'reduced':
+            status = advance_reduced(self.y, t0, self.h, self.n_sub, n_samples,
+                                     self.sample_dt, m.par, self._rpar, m.kh, m.ch, m.dmg,
+                                     self._sp_t, self._sp_v, self._ld_t, self._ld_v, k1, k2,
+                                     k3, k4, ytmp, self._loads, out, self._info)
+        else:
+            status = advance_rk4(self.y, t0, self.h, self.n_sub, n_samples, self.sample_dt,
+                                 m.par, m.mass, m.inertia, m.kh, m.ch, m.dmg, self._sp_t,
+                                 self._sp_v, self._ld_t, self._ld_v, self.vimp, self.diag,
+                                 self._rot, self._frc, self._mom, self._wg, k1, k2, k3, k4,
+                                 ytmp, out, self._info)
         done = int(self._info[3]) if status != STATUS_OK else n_samples
         self.counters.steps += done * self.n_sub
         self.counters.rhs_evaluations += done * self.n_sub * 4
@@ -229,6 +267,9 @@ class Simulator:
 
     def _where(self, status: int, index: int) -> str:
         z = self.model.z
+        if status == STATUS_NONFINITE and self.fidelity == 'reduced':
+            names = ('inner ring',) * 6 + ('outer ring',) * 6 + ('kinematic angles',) * 3
+            return f'the reduced state of the {names[index]} became non-finite'
         if status == STATUS_NONFINITE:
             body, off = divmod(index, L.NB)
             names = {L.B_OUT: 'outer ring', L.B_IN: 'inner ring', L.B_CAGE: 'cage'}
@@ -252,7 +293,7 @@ class Simulator:
             load_inner=out[:, L.O_QIN:L.O_QIN + z].copy(),
             load_outer=out[:, L.O_QIN + z:L.O_QIN + 2 * z].copy(),
             drive_torque=out[:, L.O_TAU].copy(),
-            fidelity='full')
+            fidelity=self.fidelity)
 
 
 def defects_from(items: Sequence[Defect]) -> tuple:

@@ -123,6 +123,9 @@ class Solver:
 
     method: str = 'rk4'
     time_step: float = 1.0e-6          # maximum step (s); the actual step divides 1/sample rate
+    # Maximum step of the reduced fidelity (s): it has no ball or traction modes, only the
+    # ring on its contacts (a few kHz), which RK4 resolves with ~20 steps per period.
+    reduced_time_step: float = 1.0e-5
     max_penetration: float = 0.2e-3    # deflection beyond which the run stops (m)
 
 
