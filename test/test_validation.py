@@ -97,6 +97,17 @@ def test_outer_race_spall_shows_bpfo_and_the_healthy_bearing_does_not():
     ratio = amp[0] / amp[1]
     print(f'BPFO envelope amplitude damaged / healthy = {ratio:.1f}')
     assert ratio > 5.0, amp
+    check_reduced_keeps_the_signature([Defect('outer', 0.0847, 0.13e-3)], damaged, rep, 'bpfo')
+
+
+def check_reduced_keeps_the_signature(defects, full, rep_full, family):
+    """Issue 3: the reduced fidelity keeps the cage speed (0.5 %) and the fault peaks."""
+    reduced = run(defects, fidelity='reduced')
+    rep = fault_report(reduced)
+    cage = [d.cage_speed[d.cage_t >= SKIP].mean() for d in (full, reduced)]
+    assert abs(cage[1] / cage[0] - 1) < 0.005, cage
+    assert rep.detected[family]
+    assert abs(rep.estimated_hz[family] / rep_full.estimated_hz[family] - 1) < 0.005
 
 
 @pytest.mark.slow
@@ -108,6 +119,7 @@ def test_inner_race_spall_shows_bpfi_in_the_envelope():
     assert abs(found / kin['bpfi'] - 1) < 0.01, (found, kin['bpfi'])
     assert rep.detected['bpfi'] and not rep.detected['bpfo']
     check_cage(data)
+    check_reduced_keeps_the_signature([Defect('inner', 0.0847, 0.13e-3)], data, rep, 'bpfi')
 
 
 def hertz_constant(rho_x: float, rho_y: float) -> float:
