@@ -7,6 +7,7 @@ mcap-ros2-support) against the input arrays, and the raw CDR against the rosbags
 
 from __future__ import annotations
 
+import errno
 from fractions import Fraction
 import math
 import os
@@ -22,7 +23,7 @@ import pytest
 import yaml
 
 from reb_ros.errors import BagError
-from reb_ros.io import BagWriter, read_bag, recover_bag
+from reb_ros.io import TOPIC_TYPES, BagWriter, BlockEncoder, read_bag, recover_bag
 from reb_ros.samples import SampleBlock
 
 RATE = 10240.0
@@ -551,3 +552,385 @@ def test_read_bag_reads_a_bag_written_by_rosbags_with_mixed_frames(tmp_path):
     assert data.sample_rate == pytest.approx(1000.0)
     assert data.cage_speed.shape == (0,) and data.metadata == {}
     assert data.topics == {'/vibration': ('sensor_msgs/msg/Imu', 50)}
+
+
+# -- BlockEncoder: the bytes the node publishes ---------------------------------------------
+
+
+def raw_messages(path: Path) -> dict[str, list[tuple[int, bytes]]]:
+    """Topic -> [(log time, raw CDR)] of a bag, in reading order."""
+    from rosbags.rosbag2 import Reader
+
+    out: dict[str, list[tuple[int, bytes]]] = {}
+    with Reader(path) as reader:
+        for conn, log_ns, raw in reader.messages():
+            out.setdefault(conn.topic, []).append((log_ns, bytes(raw)))
+    return out
+
+
+def test_encoder_output_is_exactly_what_the_bag_holds(tmp_path):
+    blocks = make_blocks(sizes=[1000, 1037, 7, 999])
+    encoder = BlockEncoder(z=Z)
+    encoded: dict[str, list] = {name: [] for name in TOPIC_TYPES}
+    for block in blocks:
+        out = encoder.encode(block)
+        assert list(out) == list(TOPIC_TYPES)
+        for name, items in out.items():
+            encoded[name] += items
+    write(tmp_path / 'b', blocks)
+    stored = raw_messages(tmp_path / 'b')
+    assert set(stored) == {'/' + name for name in TOPIC_TYPES}
+    for name, items in encoded.items():
+        assert stored['/' + name] == items, name
+        assert all(type(data) is bytes for _, data in items)
+    n = sum(b.n for b in blocks)
+    assert len(encoded['vibration']) == n
+    assert len(encoded['ring_pose']) == len(range(0, n, DECIM))
+    assert encoder.next_k == n and encoder.messages == sum(map(len, encoded.values()))
+
+
+def test_encoder_messages_carry_the_encapsulation_header_and_deserialise():
+    from rosbags.typesys import Stores, get_typestore
+
+    ts = get_typestore(Stores.ROS2_JAZZY)
+    block = make_blocks(1, n=64)[0]
+    out = BlockEncoder(z=Z, frame_id='sensor').encode(block)
+    assert TOPIC_TYPES == {
+        'vibration': 'sensor_msgs/msg/Imu', 'cage_speed': 'geometry_msgs/msg/TwistStamped',
+        'shaft_speed': 'geometry_msgs/msg/TwistStamped',
+        'ring_pose': 'geometry_msgs/msg/PoseStamped',
+        'contact_loads': 'std_msgs/msg/Float64MultiArray'}
+    for name, items in out.items():
+        for stamp, data in items:
+            assert data[:4] == b'\x00\x01\x00\x00'      # CDR little endian, options 0
+            msg = ts.deserialize_cdr(data, TOPIC_TYPES[name])
+            assert bytes(ts.serialize_cdr(msg, TOPIC_TYPES[name])) == data
+            if name != 'contact_loads':
+                assert msg.header.frame_id == 'sensor'
+                assert msg.header.stamp.sec * 10**9 + msg.header.stamp.nanosec == stamp
+    i = 21
+    msg = ts.deserialize_cdr(out['vibration'][i][1], 'sensor_msgs/msg/Imu')
+    a = msg.linear_acceleration
+    assert (a.x, a.y, a.z) == tuple(block.acceleration[i])
+    msg = ts.deserialize_cdr(out['cage_speed'][1][1], 'geometry_msgs/msg/TwistStamped')
+    assert msg.twist.angular.z == block.cage_speed[DECIM]
+
+
+def test_encoder_bytes_are_what_rclpy_serialises():
+    # rclpy's Publisher.publish(bytes) hands the bytes to publish_raw: they must be a complete
+    # serialised message, encapsulation header included, as serialize_message returns.
+    serialization = pytest.importorskip('rclpy.serialization')
+    sensor_msgs = pytest.importorskip('sensor_msgs.msg')
+    std_msgs = pytest.importorskip('std_msgs.msg')
+    geometry_msgs = pytest.importorskip('geometry_msgs.msg')
+    block = make_blocks(1, n=40)[0]
+    out = BlockEncoder(z=Z).encode(block)
+    types = {'vibration': sensor_msgs.Imu, 'cage_speed': geometry_msgs.TwistStamped,
+             'shaft_speed': geometry_msgs.TwistStamped, 'ring_pose': geometry_msgs.PoseStamped,
+             'contact_loads': std_msgs.Float64MultiArray}
+    from rosbags.typesys import Stores, get_typestore
+    ts = get_typestore(Stores.ROS2_JAZZY)
+    for name, cls in types.items():
+        for stamp, data in out[name]:
+            msg = serialization.deserialize_message(data, cls)
+            again = serialization.serialize_message(msg)
+            # Fast CDR leaves alignment padding uninitialised; the values and layout agree.
+            assert len(again) == len(data) and again[:4] == data[:4]
+            assert bytes(ts.serialize_cdr(ts.deserialize_cdr(again, TOPIC_TYPES[name]),
+                                          TOPIC_TYPES[name])) == data
+    imu = serialization.deserialize_message(out['vibration'][7][1], sensor_msgs.Imu)
+    assert imu.linear_acceleration.y == block.acceleration[7, 1]
+    assert imu.header.stamp.nanosec == out['vibration'][7][0]
+    loads = serialization.deserialize_message(out['contact_loads'][1][1],
+                                              std_msgs.Float64MultiArray)
+    assert list(loads.data) == [*block.load_inner[DECIM], *block.load_outer[DECIM]]
+
+
+def test_encoder_phase_does_not_depend_on_the_block_sizes():
+    rate = RATE
+    whole = make_blocks(1, n=3000, rate=rate, t0=1.0)[0]
+
+    def cut(sizes: list[int]) -> list[SampleBlock]:
+        out, k = [], 0
+        for m in sizes:
+            sl = slice(k, k + m)
+            out.append(SampleBlock(
+                t0=1.0 + k / rate, sample_rate=rate, acceleration=whole.acceleration[sl],
+                angular_velocity=whole.angular_velocity[sl], shaft_speed=whole.shaft_speed[sl],
+                cage_speed=whole.cage_speed[sl], ring_position=whole.ring_position[sl],
+                ring_tilt=whole.ring_tilt[sl], load_inner=whole.load_inner[sl],
+                load_outer=whole.load_outer[sl], drive_torque=whole.drive_torque[sl]))
+            k += m
+        return out
+
+    def run(blocks: list[SampleBlock]) -> dict[str, list]:
+        enc = BlockEncoder(z=Z)
+        acc: dict[str, list] = {name: [] for name in TOPIC_TYPES}
+        for b in blocks:
+            for name, items in enc.encode(b).items():
+                acc[name] += items
+        return acc
+
+    reference = run([whole])
+    for sizes in ([1000, 1000, 1000], [1, 19, 20, 21, 2939], [7] * 428 + [4], [0, 3000]):
+        assert run(cut(sizes)) == reference, sizes
+
+
+def test_encoder_refuses_bad_blocks_and_keeps_its_state():
+    a, b = make_blocks(2, n=100)
+    enc = BlockEncoder(z=Z)
+    enc.encode(a)
+    state = (enc.next_k, enc.t0_ns, enc.sample_rate, enc.decimation)
+    with pytest.raises(BagError, match='overlaps'):
+        enc.encode(a)
+    with pytest.raises(BagError, match='sample grid'):
+        enc.encode(make_blocks(1, n=10, t0=b.t0 + 0.3 / RATE)[0])
+    with pytest.raises(BagError, match='load_inner'):
+        enc.encode(make_blocks(1, n=10, z=Z - 1)[0])
+    assert (enc.next_k, enc.t0_ns, enc.sample_rate, enc.decimation) == state
+    assert enc.encode(b)['vibration'][0][0] == enc.stamp_ns(100)
+    with pytest.raises(BagError, match='z=0'):
+        BlockEncoder(z=0)
+    with pytest.raises(BagError, match='kinematics_rate_hz'):
+        BlockEncoder(z=Z, kinematics_rate_hz=float('nan'))
+
+
+def test_write_encoded_with_the_callers_encoder_and_a_namespace(tmp_path):
+    from rosbags.highlevel import AnyReader
+    from rosbags.typesys import Stores, get_typestore
+
+    blocks = make_blocks(3, n=500)
+    encoder = BlockEncoder(z=Z, frame_id='bearing', kinematics_rate_hz=512.0)
+    path = tmp_path / 'ns'
+    with BagWriter(path, metadata=META, encoder=encoder, topic_prefix='/line1') as writer:
+        assert writer.sample_topics['vibration'] == '/line1/vibration'
+        for block in blocks:
+            published = encoder.encode(block)      # what the node hands to publish()
+            writer.write_encoded(published)
+    data = read_bag(path)
+    assert data.topic_prefix == '/line1/'
+    assert np.array_equal(data.vibration, cat(blocks, 'acceleration'))
+    assert np.array_equal(data.load_inner, cat(blocks, 'load_inner')[::DECIM])
+    assert data.metadata['reb.topic_prefix'] == '/line1/'
+    assert data.metadata['reb.sample_rate_hz'] == repr(RATE)
+    with AnyReader([path], default_typestore=get_typestore(Stores.ROS2_JAZZY)) as reader:
+        assert {c.topic for c in reader.connections} == {
+            f'/line1/{name}' for name in TOPIC_TYPES}
+    with pytest.raises(BagError, match='not a sample topic'):
+        with BagWriter(tmp_path / 'x', metadata={}, z=Z) as writer:
+            writer.write_encoded({'/vibration': []})
+    with pytest.raises(BagError, match='namespace'):
+        BagWriter(tmp_path / 'y', metadata={}, z=Z, topic_prefix='/1bad name')
+
+
+def test_write_raw_records_commands_diagnostics_and_clock(tmp_path):
+    from mcap.reader import make_reader
+    from mcap_ros2.decoder import DecoderFactory
+    from rosbags.highlevel import AnyReader
+    from rosbags.typesys import Stores, get_typestore
+
+    ts = get_typestore(Stores.ROS2_JAZZY)
+    t = ts.types
+    speed = bytes(ts.serialize_cdr(t['std_msgs/msg/Float64'](data=31.4), 'std_msgs/msg/Float64'))
+    vec = t['geometry_msgs/msg/Vector3']
+    wrench = bytes(ts.serialize_cdr(t['geometry_msgs/msg/WrenchStamped'](
+        header=t['std_msgs/msg/Header'](stamp=t['builtin_interfaces/msg/Time'](sec=0, nanosec=5),
+                                        frame_id='bearing'),
+        wrench=t['geometry_msgs/msg/Wrench'](force=vec(x=0.0, y=-1600.0, z=0.0),
+                                             torque=vec(x=0.0, y=0.0, z=0.0))),
+        'geometry_msgs/msg/WrenchStamped'))
+    diag = bytes(ts.serialize_cdr(t['diagnostic_msgs/msg/DiagnosticArray'](
+        header=t['std_msgs/msg/Header'](stamp=t['builtin_interfaces/msg/Time'](sec=0, nanosec=0),
+                                        frame_id=''),
+        status=[t['diagnostic_msgs/msg/DiagnosticStatus'](
+            level=b'\x00'[0], name='bearing: simulation', message='real time', hardware_id='x',
+            values=[t['diagnostic_msgs/msg/KeyValue'](key='rtf', value='1.7')])]),
+        'diagnostic_msgs/msg/DiagnosticArray'))
+    blocks = make_blocks(2, n=1024)
+    path = tmp_path / 'raw'
+    with BagWriter(path, metadata=META, z=Z, topic_prefix='/line1') as writer:
+        writer.write_block(blocks[0])
+        writer.write_raw('/line1/cmd/shaft_speed', 'std_msgs/msg/Float64', 50_000_000, speed)
+        writer.write_raw('/line1/cmd/load', 'geometry_msgs/msg/WrenchStamped', 60_000_000,
+                         bytearray(wrench))
+        for k in range(3):
+            clock = ts.serialize_cdr(t['rosgraph_msgs/msg/Clock'](
+                clock=t['builtin_interfaces/msg/Time'](sec=0, nanosec=k * 10**8)),
+                'rosgraph_msgs/msg/Clock')
+            writer.write_raw('/clock', 'rosgraph_msgs/msg/Clock', k * 10**8, clock)
+        writer.write_raw('/diagnostics', 'diagnostic_msgs/msg/DiagnosticArray', 10**8, diag)
+        writer.write_block(blocks[1])
+        with pytest.raises(BagError, match='holds std_msgs/msg/Float64'):
+            writer.write_raw('/line1/cmd/shaft_speed', 'std_msgs/msg/Float32', 1, speed)
+        with pytest.raises(BagError, match='typestore'):
+            writer.write_raw('/x', 'no_msgs/msg/Nothing', 1, b'\x00\x01\x00\x00')
+        with pytest.raises(BagError, match='stamp'):
+            writer.write_raw('/clock', 'rosgraph_msgs/msg/Clock', -1, b'')
+        assert writer.counts['/clock'] == 3
+
+    info = yaml.safe_load((path / 'metadata.yaml').read_text())['rosbag2_bagfile_information']
+    topics = {x['topic_metadata']['name']: (x['topic_metadata']['type'], x['message_count'])
+              for x in info['topics_with_message_count']}
+    assert topics['/line1/cmd/shaft_speed'] == ('std_msgs/msg/Float64', 1)
+    assert topics['/line1/cmd/load'] == ('geometry_msgs/msg/WrenchStamped', 1)
+    assert topics['/clock'] == ('rosgraph_msgs/msg/Clock', 3)
+    assert topics['/diagnostics'] == ('diagnostic_msgs/msg/DiagnosticArray', 1)
+    assert topics['/line1/vibration'] == ('sensor_msgs/msg/Imu', 2048)
+
+    with AnyReader([path], default_typestore=ts) as reader:
+        seen = {}
+        for conn, log_ns, raw in reader.messages():
+            if conn.topic.startswith('/line1/cmd') or conn.topic in ('/diagnostics', '/clock'):
+                seen.setdefault(conn.topic, []).append((log_ns, reader.deserialize(raw,
+                                                                                   conn.msgtype)))
+    assert seen['/line1/cmd/shaft_speed'][0][0] == 50_000_000
+    assert seen['/line1/cmd/shaft_speed'][0][1].data == 31.4
+    assert seen['/line1/cmd/load'][0][1].wrench.force.y == -1600.0
+    assert [m.clock.nanosec for _, m in seen['/clock']] == [0, 10**8, 2 * 10**8]
+    assert seen['/diagnostics'][0][1].status[0].values[0].value == '1.7'
+
+    with open(path / 'raw_0.mcap', 'rb') as f:
+        reader = make_reader(f, decoder_factories=[DecoderFactory()])
+        decoded = {c.topic: m for _, c, _, m in reader.iter_decoded_messages(
+            topics=['/line1/cmd/load', '/diagnostics'])}
+    assert decoded['/line1/cmd/load'].wrench.force.y == -1600.0
+    assert decoded['/diagnostics'].status[0].name == 'bearing: simulation'
+
+    data = read_bag(path)
+    assert np.array_equal(data.vibration, cat(blocks, 'acceleration'))
+    assert data.topics['/clock'] == ('rosgraph_msgs/msg/Clock', 3)
+
+
+# -- disk errors -----------------------------------------------------------------------------
+
+
+def fail_after(stream: object, budget: int, error: int = errno.ENOSPC) -> dict:
+    """Make ``stream.write`` accept ``budget`` more bytes, then fail like a full disk."""
+    state = {'left': budget, 'calls': 0}
+    original = stream.write
+
+    def write(data: bytes) -> int:
+        state['calls'] += 1
+        if state['left'] >= len(data):
+            state['left'] -= len(data)
+            return original(data)
+        if state['left'] > 0:
+            original(bytes(data[:state['left']]))
+            state['left'] = 0
+        raise OSError(error, os.strerror(error))
+
+    stream.write = write
+    return state
+
+
+def messages_in(k0: int, n: int) -> int:
+    """Messages of samples k0 .. k0 + n - 1: every Imu, 4 topics at every DECIM-th sample."""
+    return n + 4 * len(range((-k0) % DECIM, n, DECIM))
+
+
+@pytest.mark.parametrize('error', [errno.ENOSPC, errno.EIO])
+def test_a_full_disk_raises_once_and_keeps_what_was_flushed(tmp_path, error):
+    blocks = make_blocks(6)
+    path = tmp_path / 'full'
+    writer = BagWriter(path, metadata=META, z=Z, flush_interval_s=0.0)
+    for block in blocks[:2]:
+        writer.write_block(block)
+    fail_after(writer._stream, 1000, error)
+    with pytest.raises(BagError) as info:
+        writer.write_block(blocks[2])
+    name = errno.errorcode[error]
+    assert str(info.value) == writer.failed
+    assert str(path / 'full_0.mcap') in writer.failed and name in writer.failed
+    assert os.strerror(error) in writer.failed
+    assert writer.closed
+    assert writer.dropped_messages == messages_in(2048, 1024)
+    # The caller's loop goes on: later writes are no-ops that only count.
+    for block in blocks[3:]:
+        writer.write_block(block)
+    writer.write_raw('/clock', 'rosgraph_msgs/msg/Clock', 0, b'\x00\x01\x00\x00' + bytes(8))
+    writer.flush()
+    writer.close()
+    writer.close()
+    assert writer.dropped_messages == messages_in(2048, 4 * 1024) + 1
+
+    report = recover_bag(path)
+    assert not report.was_complete
+    assert report.message_count == messages_in(0, 2048)
+    data = read_bag(path)
+    assert np.array_equal(data.vibration, cat(blocks[:2], 'acceleration'))
+    assert data.metadata['reb.spec'] == SPEC_TEXT
+
+
+def test_a_disk_error_inside_a_chunk_loses_only_the_unflushed_part(tmp_path):
+    # With the default flush interval the failure hits a chunk that is still in memory.
+    blocks = make_blocks(4, n=256)
+    path = tmp_path / 'b'
+    writer = BagWriter(path, metadata={}, z=Z, flush_interval_s=3600.0)
+    writer.write_block(blocks[0])
+    writer.flush()
+    writer.write_block(blocks[1])           # buffered, not flushed
+    fail_after(writer._stream, 0, errno.EROFS)
+    writer.write_block(blocks[2])           # still only in the chunk in memory: no error yet
+    with pytest.raises(BagError, match='Read-only file system'):
+        writer.close()                      # finishing the chunk is what fails
+    assert writer.dropped_messages == messages_in(256, 512)
+    writer.write_block(blocks[3])           # no-op
+    assert writer.dropped_messages == messages_in(256, 768)
+    recover_bag(path)
+    assert np.array_equal(read_bag(path).vibration, blocks[0].acceleration)
+
+
+def test_failed_is_none_while_recording_works(tmp_path):
+    writer = write(tmp_path / 'ok', make_blocks(1, n=50))
+    assert writer.failed is None and writer.dropped_messages == 0
+
+
+def test_writes_from_several_threads_are_serialised(tmp_path):
+    import threading
+
+    blocks = make_blocks(8, n=512)
+    path = tmp_path / 'threads'
+    payload = b'\x00\x01\x00\x00' + bytes(8)
+    with BagWriter(path, metadata={}, z=Z, flush_interval_s=0.0,
+                   split_duration_s=0.1) as writer:
+        def commands(topic: str) -> None:
+            for k in range(300):
+                writer.write_raw(topic, 'std_msgs/msg/Float64', k * 1000, payload)
+
+        threads = [threading.Thread(target=commands, args=(f'/cmd/t{i}',)) for i in range(3)]
+        for thread in threads:
+            thread.start()
+        for block in blocks:
+            writer.write_block(block)
+        for thread in threads:
+            thread.join()
+    data = read_bag(path)
+    assert np.array_equal(data.vibration, cat(blocks, 'acceleration'))
+    for i in range(3):
+        assert data.topics[f'/cmd/t{i}'] == ('std_msgs/msg/Float64', 300)
+
+
+def test_encoder_start_stamps_with_an_offset_and_the_bag_records_it(tmp_path):
+    t0_ns = 1_760_000_000_123_456_789           # a ROS time
+    encoder = BlockEncoder(z=Z)
+    encoder.start(sample_rate=RATE, t0=0.0, t0_ns=t0_ns, fidelity='reduced')
+    with pytest.raises(BagError, match='already started'):
+        encoder.start(sample_rate=RATE)
+    blocks = make_blocks(2, n=300)
+    path = tmp_path / 'offset'
+    with BagWriter(path, metadata={}, encoder=encoder) as writer:
+        for block in blocks:
+            writer.write_encoded(encoder.encode(block))
+    data = read_bag(path)
+    k = np.arange(600, dtype=np.int64)
+    r = int(RATE)
+    assert np.array_equal(data.vibration_ns, t0_ns + (2 * k * 10**9 + r) // (2 * r))
+    assert data.metadata['reb.t0_ns'] == str(t0_ns)
+    assert data.metadata['reb.fidelity'] == 'reduced'
+    assert data.metadata['reb.decimation'] == str(DECIM)
+    with pytest.raises(BagError, match='sample_rate'):
+        BlockEncoder(z=Z).start(sample_rate=0.0)
+    with pytest.raises(BagError, match='z=3'):
+        BagWriter(tmp_path / 'z', metadata={}, encoder=BlockEncoder(z=Z), z=3)
+    with pytest.raises(BagError, match='needs the number of rolling elements'):
+        BagWriter(tmp_path / 'none', metadata={})

@@ -1,10 +1,14 @@
 """
 Bag writing and reading: rosbag2 MCAP bags from SampleBlocks, crash-safe, and back to arrays.
 
-The only package that imports rosbags or mcap.
+The only package that imports rosbags or mcap. :class:`BlockEncoder` turns SampleBlocks into
+the CDR messages that the node publishes and the writer records (one implementation for both).
 """
 
-from .reader import BagData, read_bag
-from .writer import BagWriter, RecoveryReport, recover_bag
+from .encoder import TOPIC_TYPES, BlockEncoder
+from .reader import BagData, BagSummary, FileSummary, check_bag, describe_bag, read_bag
+from .writer import BagWriter, FileRecovery, RecoveryReport, recover_bag
 
-__all__ = ['BagData', 'BagWriter', 'read_bag', 'recover_bag', 'RecoveryReport']
+__all__ = ['BagData', 'BagSummary', 'BagWriter', 'BlockEncoder', 'FileRecovery',
+           'FileSummary', 'RecoveryReport', 'TOPIC_TYPES', 'check_bag', 'describe_bag', 'read_bag',
+           'recover_bag']

@@ -26,14 +26,19 @@ TWIST_STAMPED = 'geometry_msgs/msg/TwistStamped'
 POSE_STAMPED = 'geometry_msgs/msg/PoseStamped'
 FLOAT64_MULTI_ARRAY = 'std_msgs/msg/Float64MultiArray'
 
-# Topic name -> message type, in the order the writer registers them (channel ids 1..5).
-TOPICS = {
-    '/vibration': IMU,
-    '/cage_speed': TWIST_STAMPED,
-    '/shaft_speed': TWIST_STAMPED,
-    '/ring_pose': POSE_STAMPED,
-    '/contact_loads': FLOAT64_MULTI_ARRAY,
+# Relative topic name -> message type of the sample topics, in the order the writer registers
+# them (channel ids 1..5) and the encoder returns them. The node publishes these relative names
+# (so a namespace applies); the bag stores them under the writer's topic prefix.
+TOPIC_TYPES = {
+    'vibration': IMU,
+    'cage_speed': TWIST_STAMPED,
+    'shaft_speed': TWIST_STAMPED,
+    'ring_pose': POSE_STAMPED,
+    'contact_loads': FLOAT64_MULTI_ARRAY,
 }
+
+# The same with the default prefix '/' (the names of a bag recorded without a namespace).
+TOPICS = {'/' + name: msgtype for name, msgtype in TOPIC_TYPES.items()}
 
 # Float64 fields that follow the header, per stamped type.
 IMU_VALUES = 37      # orientation 4, cov 9, angular velocity 3, cov 9, acceleration 3, cov 9

@@ -10,10 +10,11 @@ from __future__ import annotations
 
 from collections import defaultdict
 from dataclasses import dataclass
+import math
 import os
 from pathlib import Path
 import struct
-from typing import Union
+from typing import Optional, Union
 
 import numpy as np
 from rosbags.rosbag2 import Reader, ReaderError
@@ -63,6 +64,8 @@ class BagData:
         ``custom_data`` of ``metadata.yaml``.
     topics : dict
         Topic -> (message type, message count), all topics of the bag.
+    topic_prefix : str
+        Namespace of the sample topics read (``'/'`` or e.g. ``'/line1/'``).
     """
 
     path: Path
@@ -83,6 +86,7 @@ class BagData:
     load_outer: np.ndarray
     metadata: dict[str, str]
     topics: dict[str, tuple[str, int]]
+    topic_prefix: str = '/'
 
 
 def _stack(raws: list, size: int) -> np.ndarray:
@@ -151,6 +155,29 @@ def _frozen(a: np.ndarray) -> np.ndarray:
     return a
 
 
+def _sample_prefix(path: Path, types: dict[str, str], stored: Optional[str]) -> str:
+    """
+    Choose the namespace whose sample topics are read.
+
+    The writer stores it as ``reb.topic_prefix``; a foreign bag may have the topics under one
+    namespace (any) or under ``/``.
+    """
+    found = set()
+    for topic, msgtype in types.items():
+        head, _, name = topic.rpartition('/')
+        if msgs.TOPIC_TYPES.get(name) == msgtype:
+            found.add(head + '/')
+    if stored in found:
+        return stored
+    if '/' in found or not found:
+        return '/'
+    if len(found) == 1:
+        return found.pop()
+    message = (f'Cannot read the bag {str(path)!r}: it holds sample topics under several '
+               f'namespaces ({", ".join(sorted(found))}) and does not say which is its own.')
+    raise BagError(message)
+
+
 def read_bag(path: PathLike) -> BagData:
     """
     Read the topics of a reb_ros bag into arrays.
@@ -158,7 +185,7 @@ def read_bag(path: PathLike) -> BagData:
     Parameters
     ----------
     path : str or path-like
-        Bag directory (``metadata.yaml`` and its MCAP file).
+        Bag directory (``metadata.yaml`` and its MCAP files, read in order).
 
     Returns
     -------
@@ -185,28 +212,33 @@ def read_bag(path: PathLike) -> BagData:
         with Reader(path) as reader:
             topics = {name: (info.msgtype, int(info.msgcount))
                       for name, info in reader.topics.items()}
+            prefix = _sample_prefix(path, {c.topic: c.msgtype for c in reader.connections},
+                                    custom.get('reb.topic_prefix'))
             wanted = [c for c in reader.connections
-                      if msgs.TOPICS.get(c.topic) == c.msgtype]
+                      if c.topic.startswith(prefix)
+                      and msgs.TOPIC_TYPES.get(c.topic[len(prefix):]) == c.msgtype]
             if wanted:
+                # Storage files in bag order, each in time order.
                 for conn, stamp, raw in reader.messages(connections=wanted):
-                    raws[conn.topic].append(raw)
-                    log_ns[conn.topic].append(stamp)
+                    name = conn.topic[len(prefix):]
+                    raws[name].append(raw)
+                    log_ns[name].append(stamp)
     except (ReaderError, OSError, ValueError, KeyError, IndexError, EOFError,
             struct.error) as exc:
         message = (f'Cannot read the bag {str(path)!r}: {exc} (if its writer died, '
                    'recover_bag can rebuild it).')
         raise BagError(message) from None
 
-    vib_ns, imu = _decode_stamped(msgs.IMU, raws['/vibration'])
-    cage_ns, cage = _decode_stamped(msgs.TWIST_STAMPED, raws['/cage_speed'])
-    shaft_ns, shaft = _decode_stamped(msgs.TWIST_STAMPED, raws['/shaft_speed'])
-    pose_ns, pose = _decode_stamped(msgs.POSE_STAMPED, raws['/ring_pose'])
-    loads, z = _decode_loads(raws['/contact_loads'])
+    vib_ns, imu = _decode_stamped(msgs.IMU, raws['vibration'])
+    cage_ns, cage = _decode_stamped(msgs.TWIST_STAMPED, raws['cage_speed'])
+    shaft_ns, shaft = _decode_stamped(msgs.TWIST_STAMPED, raws['shaft_speed'])
+    pose_ns, pose = _decode_stamped(msgs.POSE_STAMPED, raws['ring_pose'])
+    loads, z = _decode_loads(raws['contact_loads'])
     if z == 0 and 'reb.z' in custom:
         z = int(custom['reb.z'])
         loads = np.zeros((0, 2 * z))
     # Float64MultiArray has no header: its log times are the stamps the writer gave it.
-    loads_ns = np.array(log_ns['/contact_loads'], dtype=np.int64)
+    loads_ns = np.array(log_ns['contact_loads'], dtype=np.int64)
 
     rate = float('nan')
     if 'reb.sample_rate_hz' in custom:
@@ -234,4 +266,240 @@ def read_bag(path: PathLike) -> BagData:
         load_outer=_frozen(loads[:, z:]),
         metadata=custom,
         topics=topics,
+        topic_prefix=prefix,
     )
+
+
+# -- summaries -----------------------------------------------------------------------------
+
+_MAGIC = b'\x89MCAP0\r\n'
+
+
+@dataclass(frozen=True)
+class FileSummary:
+    """
+    One storage file of a bag, as ``metadata.yaml`` lists it.
+
+    Attributes
+    ----------
+    name : str
+        File name relative to the bag directory.
+    size_bytes : int
+        Size on disk; -1 when the file is missing.
+    message_count : int
+        Messages ``metadata.yaml`` counts in it.
+    start_ns, duration_ns : int
+        Log time of its first message and its span (ns).
+    complete : bool
+        Whether the file exists and ends with the MCAP footer magic (a file whose writer died
+        does not: run :func:`~reb_ros.io.writer.recover_bag`).
+    """
+
+    name: str
+    size_bytes: int
+    message_count: int
+    start_ns: int
+    duration_ns: int
+    complete: bool
+
+
+@dataclass(frozen=True, eq=False)
+class BagSummary:
+    """
+    What ``metadata.yaml`` says about a bag, and whether its files are finished.
+
+    Attributes
+    ----------
+    path : Path
+        Bag directory.
+    start_ns, duration_ns : int
+        Log time of the first message and the bag's span (ns).
+    message_count : int
+        Messages in all topics.
+    topics : dict
+        Topic -> (message type, message count).
+    files : tuple of FileSummary
+        Storage files in order.
+    custom_data : dict
+        Run metadata (``reb.spec``, ``reb.command_line``, ``reb.fidelity``, ...).
+    """
+
+    path: Path
+    start_ns: int
+    duration_ns: int
+    message_count: int
+    topics: dict[str, tuple[str, int]]
+    files: tuple[FileSummary, ...]
+    custom_data: dict[str, str]
+
+    @property
+    def complete(self) -> bool:
+        """Whether every storage file exists and is finished (else the counts may be stale)."""
+        return bool(self.files) and all(f.complete for f in self.files)
+
+    @property
+    def duration_s(self) -> float:
+        """Span of the bag (s)."""
+        return self.duration_ns / 1e9
+
+    @property
+    def rates_hz(self) -> dict[str, float]:
+        """Topic -> message count / bag duration (Hz); nan for a bag shorter than 1 ns."""
+        d = self.duration_s
+        return {t: (n / d if d > 0 else float('nan')) for t, (_, n) in self.topics.items()}
+
+    @property
+    def spec_name(self) -> str:
+        """Name of the stored bearing spec ('' when there is none)."""
+        text = self.custom_data.get('reb.spec', '')
+        try:
+            spec = yaml.safe_load(text) if text else None
+        except yaml.YAMLError:
+            return ''
+        if isinstance(spec, dict):
+            if isinstance(spec.get('name'), str):
+                return spec['name']
+            inner = spec.get('bearing')
+            if isinstance(inner, dict) and isinstance(inner.get('name'), str):
+                return inner['name']
+        return ''
+
+    def as_dict(self) -> dict:
+        """
+        Return the summary as JSON-ready builtins.
+
+        Returns
+        -------
+        dict
+            ``path``, ``complete``, ``start_ns``, ``start_s``, ``duration_s``,
+            ``message_count``, ``topics`` (name -> type, count, rate_hz), ``files``, ``spec``
+            (name, text), ``command_line``, ``fidelity``, ``custom_data``.
+        """
+        rates = self.rates_hz
+        return {
+            'path': str(self.path),
+            'complete': self.complete,
+            'start_ns': self.start_ns,
+            'start_s': self.start_ns / 1e9,
+            'duration_s': self.duration_s,
+            'message_count': self.message_count,
+            'topics': {t: {'type': msgtype, 'count': n,
+                           'rate_hz': None if math.isnan(rates[t]) else rates[t]}
+                       for t, (msgtype, n) in self.topics.items()},
+            'files': [{'name': f.name, 'size_bytes': f.size_bytes,
+                       'message_count': f.message_count, 'start_ns': f.start_ns,
+                       'duration_s': f.duration_ns / 1e9, 'complete': f.complete}
+                      for f in self.files],
+            'spec': {'name': self.spec_name, 'text': self.custom_data.get('reb.spec', '')},
+            'command_line': self.custom_data.get('reb.command_line', ''),
+            'fidelity': self.custom_data.get('reb.fidelity', ''),
+            'custom_data': dict(self.custom_data),
+        }
+
+
+def _ends_with_magic(path: Path) -> tuple[int, bool]:
+    try:
+        with open(path, 'rb') as f:
+            size = os.fstat(f.fileno()).st_size
+            if size < 2 * len(_MAGIC):
+                return size, False
+            f.seek(size - len(_MAGIC))
+            return size, f.read(len(_MAGIC)) == _MAGIC
+    except FileNotFoundError:
+        return -1, False
+    except OSError as exc:
+        raise BagError(f'Cannot read {str(path)!r}: {exc.strerror or exc}.') from None
+
+
+def _ns(entry: object, key: str) -> int:
+    try:
+        return int(entry[key]['nanoseconds_since_epoch' if key == 'starting_time'
+                              else 'nanoseconds'])
+    except (KeyError, TypeError, ValueError):
+        return 0
+
+
+def describe_bag(path: PathLike) -> BagSummary:
+    """
+    Summarise a bag from its ``metadata.yaml`` (no message is read).
+
+    Parameters
+    ----------
+    path : str or path-like
+        Bag directory.
+
+    Returns
+    -------
+    BagSummary
+
+    Raises
+    ------
+    BagError
+        When the directory or its metadata.yaml is missing or not rosbag2 metadata.
+    """
+    path = Path(path)
+    if not path.is_dir():
+        what = 'does not exist' if not path.exists() else 'is not a directory'
+        raise BagError(f'Cannot describe the bag {str(path)!r}: it {what}.')
+    meta = path / 'metadata.yaml'
+    try:
+        info = yaml.safe_load(meta.read_text(encoding='utf-8'))['rosbag2_bagfile_information']
+        topics = {x['topic_metadata']['name']: (x['topic_metadata']['type'],
+                                                int(x['message_count']))
+                  for x in info.get('topics_with_message_count') or []}
+        names = [Path(p).name for p in info.get('relative_file_paths') or []]
+        per_file = {Path(f['path']).name: f for f in info.get('files') or []
+                    if isinstance(f, dict) and 'path' in f}
+    except OSError as exc:
+        message = (f'Cannot describe the bag {str(path)!r}: its metadata.yaml cannot be read '
+                   f'({exc.strerror or exc}).')
+        raise BagError(message) from None
+    except (yaml.YAMLError, KeyError, TypeError, ValueError, AttributeError):
+        message = (f'Cannot describe the bag {str(path)!r}: its metadata.yaml is not rosbag2 '
+                   'metadata.')
+        raise BagError(message) from None
+    files = []
+    for name in names:
+        size, complete = _ends_with_magic(path / name)
+        entry = per_file.get(name, {})
+        files.append(FileSummary(name, size, int(entry.get('message_count', 0) or 0),
+                                 _ns(entry, 'starting_time'), _ns(entry, 'duration'), complete))
+    custom = {str(k): str(v) for k, v in (info.get('custom_data') or {}).items()}
+    return BagSummary(path, _ns(info, 'starting_time'), _ns(info, 'duration'),
+                      int(info.get('message_count', 0) or 0), topics, tuple(files), custom)
+
+
+def check_bag(path: PathLike) -> BagSummary:
+    """
+    Check that a bag is readable: metadata.yaml parses, every file is finished and opens.
+
+    Parameters
+    ----------
+    path : str or path-like
+        Bag directory.
+
+    Returns
+    -------
+    BagSummary
+        Its summary.
+
+    Raises
+    ------
+    BagError
+        Naming the first problem found.
+    """
+    summary = describe_bag(path)
+    for f in summary.files:
+        if not f.complete:
+            state = 'is missing' if f.size_bytes < 0 else 'is not finished (no MCAP footer)'
+            message = (f'The bag {str(summary.path)!r} is not readable: {f.name} {state}; '
+                       'recover_bag (reb bag recover) can rebuild it.')
+            raise BagError(message)
+    try:
+        with Reader(summary.path) as reader:
+            reader.message_count  # noqa: B018 - opening reads every file's summary
+    except (ReaderError, OSError, ValueError, KeyError, IndexError, EOFError,
+            struct.error) as exc:
+        message = f'The bag {str(summary.path)!r} is not readable: {exc}.'
+        raise BagError(message) from None
+    return summary
