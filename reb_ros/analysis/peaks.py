@@ -262,8 +262,10 @@ def detected_families(hits: list[PeakHit], min_fraction: float = 0.5) -> dict[st
     hits : list of PeakHit
         As returned by :func:`find_fault_peaks`.
     min_fraction : float
-        A family is detected when at least ``ceil(min_fraction * n)`` (and at least one) of
-        its ``n`` evaluated harmonics are detected.
+        A family is detected when its fundamental (harmonic 1) is detected and at least
+        ``ceil(min_fraction * n)`` of its ``n`` evaluated harmonics are. Requiring the
+        fundamental keeps coincident harmonics of another family (3 x BPFO is within 0.5 % of
+        2 x BPFI for the ER16K) from flagging a family on a record with a very low noise floor.
 
     Returns
     -------
@@ -272,7 +274,10 @@ def detected_families(hits: list[PeakHit], min_fraction: float = 0.5) -> dict[st
     """
     counts: dict[str, list[int]] = {}
     for hit in hits:
-        c = counts.setdefault(hit.name, [0, 0])
+        c = counts.setdefault(hit.name, [0, 0, 0])
         c[0] += int(hit.detected)
         c[1] += 1
-    return {name: c[0] >= max(1, math.ceil(min_fraction * c[1])) for name, c in counts.items()}
+        if hit.harmonic == 1:
+            c[2] = int(hit.detected)
+    return {name: bool(c[2]) and c[0] >= max(1, math.ceil(min_fraction * c[1]))
+            for name, c in counts.items()}
