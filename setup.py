@@ -90,6 +90,7 @@ setup(
     entry_points={
         'console_scripts': [
             'reb = reb_ros.cli:main',
+            'reb_node = reb_ros.node.bearing_node:main',
         ],
     },
 )

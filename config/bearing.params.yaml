@@ -1,0 +1,78 @@
+# Parameters of the reb_ros bearing node (reb_node / reb node), with their defaults.
+#   reb_node --ros-args --params-file config/bearing.params.yaml -p shaft_speed:=31.4
+# The top-level key is the node name ("bearing" by default; with -r __node:=NAME use NAME, or
+# "/**" for any node). Write doubles with a decimal point (1600.0, not 1600): ROS types
+# parameters strictly. (ro) marks read-only parameters: set them at start-up; a change needs a
+# new simulator or bag. The others can be set at run time and are validated (a rejected value
+# comes back with a reason naming the parameter, the value and why).
+bearing:
+  ros__parameters:
+    # --- the simulated bearing (ro) -------------------------------------------------------
+    # Bearing spec: a bundled name (er16k, skf6203, skf6205) or the path of a spec YAML file.
+    bearing: er16k
+    # Local defects, "SITE:width=RAD,depth=M[,position=RAD][,kind=spall|debris]" each, SITE
+    # outer, inner or ball<k> (as reb simulate --damage). Empty: a healthy bearing. Example:
+    # ["outer:width=0.0847,depth=0.13e-3"] (the paper's outer-race spall).
+    damage: []
+    # Body whose acceleration is published on vibration: inner or outer (ring).
+    sensor_body: inner
+    # Output sample rate (Hz, integer): one vibration message per sample.
+    sample_rate_hz: 10240
+    # Model fidelity: full (multi-body), reduced (quasi-static balls, real time), or auto: the
+    # most faithful one that keeps real time on this machine, measured at start-up.
+    fidelity: auto
+    # Target rate of cage_speed, shaft_speed, ring_pose and contact_loads (Hz, 1..1000); the
+    # actual rate is sample_rate_hz divided by a whole number (512 Hz at 10240 Hz).
+    kinematics_rate_hz: 512.0
+
+    # --- operating point (settable at run time) --------------------------------------------
+    # Inner-ring speed (rad/s; 20.944 = 200 rpm). Setting it at run time commands a ramp at
+    # max_shaft_acceleration, like a cmd/shaft_speed message.
+    shaft_speed: 20.943951023931955
+    # Radial force on the inner ring along -y (N). Setting it at run time is a load command.
+    radial_load: 1600.0
+    # Axial force on the inner ring along +z (N).
+    axial_load: 0.0
+
+    # --- command limits (settable at run time) ---------------------------------------------
+    # Largest accepted speed (rad/s): larger commands (and NaN, inf, negative) are rejected,
+    # logged at most once a second, counted in /diagnostics; the previous command stays.
+    max_shaft_speed: 1000.0
+    # Ramp rate of speed commands (rad/s^2): a step command becomes a ramp.
+    max_shaft_acceleration: 50.0
+    # Largest accepted force (N, magnitude of the cmd/load force vector).
+    max_load: 50000.0
+    # Largest accepted moment (N m, magnitude of the cmd/load torque vector).
+    max_moment: 500.0
+
+    # --- timing ----------------------------------------------------------------------------
+    # Period of the publishing timer (s, 0.001..0.1; settable at run time): each tick
+    # publishes every sample that has come due since the previous tick.
+    publish_period_s: 0.01
+    # How far the simulator thread runs ahead of publication (s) (ro).
+    lead_s: 0.05
+    # realtime: simulation time follows the wall clock, stamps are the ROS time at the start
+    # plus k / sample_rate_hz. sim: run as fast as possible and publish /clock (stamps are
+    # simulation time), for nodes with use_sim_time (ro).
+    clock_mode: realtime
+    # header.frame_id of the published messages; cmd/load must carry it or be empty (ro).
+    frame_id: bearing
+
+    # --- recording (ro) --------------------------------------------------------------------
+    # Record everything published and every command received to a rosbag2 MCAP bag.
+    record: false
+    # Bag directory; a value ending in "/" is a parent in which a new directory
+    # <node name>_<YYYYmmdd_HHMMSS> is created.
+    record_dir: bags/
+    # Start a new MCAP file of the bag after this much simulated time (s); 0: never.
+    record_split_duration_s: 0.0
+    # Start a new MCAP file of the bag after this many MB (10^6 bytes); 0: never.
+    record_split_size_mb: 0.0
+
+    # --- running ---------------------------------------------------------------------------
+    # Stop by itself after this much simulated time (s) and exit 0; 0: run until SIGINT or
+    # SIGTERM (ro).
+    duration_s: 0.0
+    # Print a one-line status to stderr every second: simulated time, real-time factor, cage
+    # speed and vibration RMS of the last second (ro).
+    status_line: false

@@ -1,0 +1,674 @@
+"""
+The ROS 2 bearing node: a real-time virtual bearing sensor.
+
+A :class:`~reb_ros.sim.realtime.RealtimeRunner` steps the simulator in its own thread a few
+tens of milliseconds ahead of the wall clock (the kernels release the GIL). A timer every
+``publish_period_s`` takes the samples that have come due, encodes them once to CDR and
+publishes those bytes (``vibration`` one message per sample, the kinematics decimated) and,
+when recording, writes the same bytes to the bag. ``cmd/shaft_speed`` and ``cmd/load`` are
+validated and handed to the runner, which applies them at its next block edge.
+
+Run it as ``reb_node [--ros-args ...]`` or ``reb node``; see ``config/bearing.params.yaml``.
+"""
+
+from __future__ import annotations
+
+from collections import deque
+import dataclasses
+import math
+import os
+import signal
+import sys
+import threading
+import time
+from typing import Any, Optional, Sequence
+
+from builtin_interfaces.msg import Time
+from diagnostic_msgs.msg import DiagnosticArray
+from geometry_msgs.msg import PoseStamped, TwistStamped, WrenchStamped
+import numpy as np
+from rcl_interfaces.msg import SetParametersResult
+import rclpy
+from rclpy.clock import Clock, ClockType
+from rclpy.exceptions import InvalidParameterTypeException, InvalidParameterValueException
+from rclpy.executors import ExternalShutdownException, MultiThreadedExecutor
+from rclpy.node import Node
+from rclpy.parameter import Parameter
+from rclpy.serialization import deserialize_message
+from rclpy.signals import SignalHandlerOptions
+from rclpy.task import Future
+from rosgraph_msgs.msg import Clock as ClockMsg
+from sensor_msgs.msg import Imu
+from std_msgs.msg import Float64, Float64MultiArray
+
+from .. import __version__
+from ..errors import BagError, ModelError, RebError
+from ..io.encoder import TOPIC_TYPES
+from ..sim.realtime import RealtimeRunner, slice_block
+from . import diagnostics as diag
+from . import params as P
+from . import qos
+
+_NS = 1_000_000_000
+
+# Message classes of the types that reb_ros.io.encoder.TOPIC_TYPES names.
+MESSAGE_CLASSES = {
+    'sensor_msgs/msg/Imu': Imu,
+    'geometry_msgs/msg/TwistStamped': TwistStamped,
+    'geometry_msgs/msg/PoseStamped': PoseStamped,
+    'std_msgs/msg/Float64MultiArray': Float64MultiArray,
+}
+BEHIND_AFTER_S = 0.5
+RECORD_FLUSH_S = 0.5
+COMMAND_SPEED = 'cmd/shaft_speed'
+COMMAND_LOAD = 'cmd/load'
+COMMAND_TYPES = {COMMAND_SPEED: 'std_msgs/msg/Float64',
+                 COMMAND_LOAD: 'geometry_msgs/msg/WrenchStamped'}
+
+
+class _VibrationWindow:
+    """Running mean-removed RMS of the vibration over the last second, per block."""
+
+    def __init__(self, samples: int) -> None:
+        self.samples = max(1, int(samples))
+        self._parts: deque = deque()
+        self._n = 0
+
+    def add(self, acc: np.ndarray) -> None:
+        if acc.shape[0] == 0:
+            return
+        self._parts.append((acc.shape[0], acc.sum(axis=0), np.square(acc).sum(axis=0)))
+        self._n += acc.shape[0]
+        while self._n - self._parts[0][0] >= self.samples:
+            self._n -= self._parts.popleft()[0]
+
+    def rms(self) -> float:
+        if not self._n:
+            return float('nan')
+        total = sum(p[1] for p in self._parts)
+        squares = sum(p[2] for p in self._parts)
+        var = squares / self._n - np.square(total / self._n)
+        return float(math.sqrt(max(float(np.sum(var)), 0.0)))
+
+
+def _prime_encoder(encoder: Any, sample_rate: float, z: int, fidelity: str,
+                   t0_ns: int) -> None:
+    """Start a BlockEncoder's stream: simulation time 0 gets the stamp t0_ns."""
+    del z
+    encoder.start(sample_rate=sample_rate, t0=0.0, t0_ns=int(t0_ns), fidelity=fidelity)
+
+
+class BearingNode(Node):
+    """
+    The virtual bearing sensor node.
+
+    Parameters
+    ----------
+    node_name : str
+        Default node name (``-r __node:=...`` overrides it).
+    **kwargs
+        Passed to :class:`rclpy.node.Node` (``context``, ``cli_args``, ...).
+
+    Raises
+    ------
+    RebError
+        When a parameter is invalid (:class:`~reb_ros.node.params.ParameterError`), the spec
+        cannot be loaded or the model cannot be built.
+    """
+
+    def __init__(self, node_name: str = 'bearing', **kwargs: Any) -> None:
+        super().__init__(node_name, **kwargs)
+        self._lock = threading.Lock()
+        self._closed = False
+        self.finished = Future()
+        self.exit_status = 0
+        self.runner = None
+        self._writer = None
+        self._record_path = ''
+        self._record_error = ''
+        self._record_messages = 0
+        self._dropped = 0
+        self._accepted = 0
+        self._rejected = 0
+        self._rejected_recently = 0
+        self._last_rejection = ''
+        self._published = 0
+        self._sim_time = 0.0
+        self._sim_error = ''
+        self._last_cage = float('nan')
+        self._last_stats = None
+        self._behind = False
+        self._behind_since: Optional[float] = None
+        self._behind_until = 0.0
+        self._late_seen = 0
+
+        self._declare_parameters()
+        self.settings = P.Settings.from_values(self._values)
+        s = self.settings
+        self._steady = Clock(clock_type=ClockType.STEADY_TIME)
+        self._n_stop = int(round(s.duration_s * s.sample_rate_hz)) if s.duration_s > 0 else 0
+        self.sim_rate = float(s.sample_rate_hz)
+
+        self._build_simulator()
+        self._create_topics()
+        self._encoder = self._make_encoder()
+        if s.record:
+            self._open_bag()
+        # Validate first (a rejection carries its reason), act once the values are set.
+        self.add_on_set_parameters_callback(self._on_set_parameters)
+        self.add_post_set_parameters_callback(self._after_set_parameters)
+        self._window = _VibrationWindow(s.sample_rate_hz)
+
+        self._make_runner()
+        self._publish_timer = self.create_timer(s.publish_period_s, self._on_publish,
+                                                clock=self._steady)
+        self._diag_timer = self.create_timer(1.0, self._on_diagnostics, clock=self._steady)
+        self._status_timer = (self.create_timer(1.0, self._on_status, clock=self._steady)
+                              if s.status_line else None)
+        # Last: the simulation clock starts here, after every slow step of the start-up.
+        self._t0_ns = (self.get_clock().now().nanoseconds if s.clock_mode == 'realtime'
+                       else 0)
+        _prime_encoder(self._encoder, float(s.sample_rate_hz), self.spec.rolling_element.count,
+                       self.fidelity, self._t0_ns)
+        self.runner.start()
+        self.get_logger().info(
+            f'{self.spec.name}: {s.sample_rate_hz} Hz, fidelity {self.fidelity} '
+            f'({self._fidelity_note}), clock {s.clock_mode}, damage '
+            f'{list(s.damage) or "none"}, recording '
+            f'{self._record_state()}.')
+
+    # ------------------------------------------------------------------ parameters
+    def _declare_parameters(self) -> None:
+        values = {}
+        for spec in P.PARAMETERS:
+            try:
+                if isinstance(spec.default, list) and not spec.default:
+                    # An empty list has no ROS type of its own: declare the type; unset is [].
+                    param = self.declare_parameter(spec.name, Parameter.Type.STRING_ARRAY,
+                                                   spec.descriptor())
+                else:
+                    param = self.declare_parameter(spec.name, spec.default, spec.descriptor())
+            except (InvalidParameterTypeException, InvalidParameterValueException) as exc:
+                message = (f'Parameter {spec.name}: {" ".join(str(exc).split())} (default '
+                           f'{spec.default!r}; write floats with a decimal point).')
+                raise P.ParameterError(message) from None
+            value = param.value
+            if isinstance(value, (list, tuple)) or type(value).__name__ == 'array':
+                value = list(value)
+            values[spec.name] = value
+        self._values = values
+
+    def _on_set_parameters(self, parameters: list[Parameter]) -> SetParametersResult:
+        proposed = dict(self._values)
+        proposed.update({p.name: p.value for p in parameters})
+        for p in parameters:
+            if p.name not in P.BY_NAME:
+                continue
+            reason = P.check(p.name, p.value, proposed)
+            if reason:
+                self._reject(reason, log=True)
+                return SetParametersResult(successful=False, reason=reason)
+        return SetParametersResult(successful=True)
+
+    def _after_set_parameters(self, parameters: list[Parameter]) -> None:
+        changed = {p.name: p.value for p in parameters if p.name in P.BY_NAME}
+        self._values.update(changed)
+        if 'shaft_speed' in changed:
+            self._accept()
+            self.runner.command_speed(float(changed['shaft_speed']),
+                                      float(self._values['max_shaft_acceleration']))
+        if 'radial_load' in changed or 'axial_load' in changed:
+            self._accept()
+            self.runner.command_load(self._param_force(), (0.0, 0.0, 0.0))
+        if 'publish_period_s' in changed:
+            self._publish_timer.timer_period_ns = int(changed['publish_period_s'] * _NS)
+
+    def _param_force(self) -> tuple[float, float, float]:
+        return (0.0, -float(self._values['radial_load']), float(self._values['axial_load']))
+
+    # ------------------------------------------------------------------ simulator
+    def _build_simulator(self) -> None:
+        from ..cli.simulate import parse_damage
+        from ..sim import simulator as simmod
+        from ..spec import load_spec
+
+        s = self.settings
+        self.spec = load_spec(s.bearing)
+        z = self.spec.rolling_element.count
+        defects = []
+        for text in s.damage:
+            defect = parse_damage(text)
+            try:
+                defect.row(z)
+            except ModelError as exc:
+                raise P.ParameterError(f'damage {text!r}: {exc}') from None
+            defects.append(defect)
+        config = simmod.RunConfig(
+            speed=simmod.constant(s.shaft_speed),
+            load=simmod.constant([0.0, -s.radial_load, s.axial_load, 0.0, 0.0, 0.0], 6),
+            sample_rate=float(s.sample_rate_hz), defects=tuple(defects), sensor=s.sensor_body)
+        self.fidelity, self._fidelity_note = self._choose_fidelity(config)
+        config = dataclasses.replace(config, fidelity=self.fidelity)
+        self.run_config = config
+        # Warm the JIT (compile, or load numba's cache) before the clock starts.
+        simmod.Simulator(self.spec, config).advance(4)
+        self.sim = simmod.Simulator(self.spec, config)
+
+    def _choose_fidelity(self, config: Any) -> tuple[str, str]:
+        wanted = self.settings.fidelity
+        if wanted != 'auto':
+            return wanted, 'as set'
+        from ..sim.fidelity import choose_fidelity
+
+        self.get_logger().info('fidelity auto: measuring the real-time factor of each model...')
+        chosen, rtfs = choose_fidelity(self.spec, config)
+        note = 'auto, measured real-time factor ' + ', '.join(
+            f'{k} {v:.2f}' for k, v in rtfs.items())
+        return chosen, note
+
+    def _make_runner(self) -> None:
+        s = self.settings
+        mode = 'realtime' if s.clock_mode == 'realtime' else 'asfast'
+        block = max(16, min(256, int(s.lead_s * s.sample_rate_hz / 2)))
+        self.runner = RealtimeRunner(self.sim, block=block, lead_s=s.lead_s, mode=mode)
+        # Stamps (set at start): the ROS time at the start plus exactly k / rate in realtime
+        # mode, the simulation time itself in sim clock mode (matching /clock).
+        self._t0_ns = 0
+
+    def _make_encoder(self) -> Any:
+        from ..io.encoder import BlockEncoder
+
+        s = self.settings
+        return BlockEncoder(frame_id=s.frame_id, z=self.spec.rolling_element.count,
+                            kinematics_rate_hz=s.kinematics_rate_hz)
+
+    # ------------------------------------------------------------------ topics
+    def _create_topics(self) -> None:
+        s = self.settings
+        per_tick = int(math.ceil(s.sample_rate_hz * s.publish_period_s * 2))
+        self._pubs = {}
+        for topic, msgtype in TOPIC_TYPES.items():
+            profile = qos.vibration_qos(per_tick) if topic == 'vibration' else qos.RELIABLE
+            self._pubs[topic] = self.create_publisher(MESSAGE_CLASSES[msgtype], topic, profile)
+        self._diag_pub = self.create_publisher(DiagnosticArray, '/diagnostics', qos.RELIABLE)
+        self._clock_pub = (self.create_publisher(ClockMsg, '/clock', qos.RELIABLE)
+                           if s.clock_mode == 'sim' else None)
+        subs = [self.create_subscription(Float64, COMMAND_SPEED, self._on_speed, qos.COMMANDS,
+                                         raw=True),
+                self.create_subscription(WrenchStamped, COMMAND_LOAD, self._on_load,
+                                         qos.COMMANDS, raw=True)]
+        # The resolved names (namespace applied) are the names in the bag.
+        self._command_topics = {COMMAND_SPEED: subs[0].topic_name,
+                                COMMAND_LOAD: subs[1].topic_name}
+
+    # ------------------------------------------------------------------ commands
+    def _accept(self) -> None:
+        self._accepted += 1
+
+    def _reject(self, reason: str, log: bool = True) -> None:
+        self._rejected += 1
+        self._rejected_recently += 1
+        self._last_rejection = reason
+        if log:
+            self.get_logger().warn(f'Rejected: {reason}', throttle_duration_sec=1.0)
+
+    def _on_speed(self, data: bytes) -> None:
+        self._record_command(COMMAND_SPEED, data)
+        try:
+            omega = float(deserialize_message(data, Float64).data)
+        except Exception as exc:  # noqa: B902 - a malformed message must not stop the node
+            self._reject(f'{COMMAND_SPEED}: cannot decode the message ({exc}).')
+            return
+        limit = float(self._values['max_shaft_speed'])
+        if not math.isfinite(omega):
+            self._reject(f'{COMMAND_SPEED} data={omega!r} rad/s is not a finite number; '
+                         'the previous command stays.')
+        elif not 0.0 <= omega <= limit:
+            self._reject(f'{COMMAND_SPEED} data={omega!r} rad/s is outside [0, {limit:g}] '
+                         '(max_shaft_speed); the previous command stays.')
+        else:
+            self._accept()
+            self.runner.command_speed(omega, float(self._values['max_shaft_acceleration']))
+
+    def _on_load(self, data: bytes) -> None:
+        self._record_command(COMMAND_LOAD, data)
+        try:
+            msg = deserialize_message(data, WrenchStamped)
+        except Exception as exc:  # noqa: B902 - a malformed message must not stop the node
+            self._reject(f'{COMMAND_LOAD}: cannot decode the message ({exc}).')
+            return
+        f = msg.wrench.force
+        m = msg.wrench.torque
+        force = (float(f.x), float(f.y), float(f.z))
+        moment = (float(m.x), float(m.y), float(m.z))
+        frame = msg.header.frame_id
+        max_load = float(self._values['max_load'])
+        max_moment = float(self._values['max_moment'])
+        if not all(math.isfinite(v) for v in force + moment):
+            reason = (f'{COMMAND_LOAD} force={force} N, torque={moment} N m contains NaN or '
+                      'inf')
+        elif frame not in ('', self.settings.frame_id):
+            reason = (f'{COMMAND_LOAD} frame_id={frame!r} is not {self.settings.frame_id!r} '
+                      '(no transforms are applied)')
+        elif math.hypot(*force) > max_load:
+            reason = (f'{COMMAND_LOAD} force magnitude {math.hypot(*force):g} N exceeds '
+                      f'max_load={max_load:g} N')
+        elif math.hypot(*moment) > max_moment:
+            reason = (f'{COMMAND_LOAD} torque magnitude {math.hypot(*moment):g} N m exceeds '
+                      f'max_moment={max_moment:g} N m')
+        else:
+            self._accept()
+            self.runner.command_load(force, moment)
+            return
+        self._reject(reason + '; the previous command stays.')
+
+    # ------------------------------------------------------------------ recording
+    def _open_bag(self) -> None:
+        from ..io import BagWriter
+        from ..spec import dump_spec
+
+        s = self.settings
+        path = P.bag_directory(s.record_dir, self.get_name())
+        metadata = {
+            'reb.spec': dump_spec(self.spec),
+            'reb.command_line': ' '.join(sys.argv),
+            'reb.fidelity': self.fidelity,
+            'reb.sample_rate_hz': repr(float(s.sample_rate_hz)),
+            'reb.sensor': s.sensor_body,
+            'reb.damage': ';'.join(s.damage),
+            'reb.node': self.get_fully_qualified_name(),
+            'reb.clock_mode': s.clock_mode,
+            'reb.version': __version__,
+        }
+        split_bytes = int(round(s.record_split_size_mb * 1e6))
+        try:
+            self._writer = BagWriter(
+                path, metadata=metadata, encoder=self._encoder,
+                flush_interval_s=RECORD_FLUSH_S, topic_prefix=self.get_namespace(),
+                split_duration_s=s.record_split_duration_s or None,
+                split_size_bytes=split_bytes or None)
+        except BagError as exc:
+            self._record_path = str(path)
+            self._record_failed(str(exc))
+            return
+        self._record_path = str(path)
+
+    def _record_state(self) -> str:
+        if self._record_error:
+            return f'FAILED ({self._record_path})'
+        return self._record_path or 'off'
+
+    def _record_failed(self, reason: str) -> None:
+        self._record_error = ' '.join(reason.split())
+        self.get_logger().error(f'Recording stopped: {self._record_error} The node keeps '
+                                'publishing.')
+        writer, self._writer = self._writer, None
+        if writer is not None:
+            self._dropped = writer.dropped_messages
+            try:
+                writer.close()
+            except BagError:
+                pass
+
+    def _record_encoded(self, encoded: Any) -> None:
+        try:
+            self._writer.write_encoded(encoded)
+            self._record_messages += sum(len(m) for m in encoded.values())
+        except BagError as exc:
+            self._record_failed(str(exc))
+
+    def _record_command(self, topic: str, data: bytes) -> None:
+        with self._lock:
+            writer = self._writer
+            if writer is None:
+                return
+            stamp = self._t0_ns + int(round(self._sim_time * _NS))
+            try:
+                writer.write_raw(self._command_topics[topic], COMMAND_TYPES[topic], stamp, data)
+                self._record_messages += 1
+            except BagError as exc:
+                self._record_failed(str(exc))
+
+    # ------------------------------------------------------------------ timers
+    def _on_publish(self) -> None:
+        if self._closed:
+            return
+        blocks = self.runner.take_due()
+        for block in blocks:
+            if self._n_stop:
+                left = self._n_stop - self._published
+                if left <= 0:
+                    break
+                if block.n > left:
+                    block = slice_block(block, 0, left)
+            self._publish_block(block)
+        stats = self.runner.stats()
+        self._last_stats = stats
+        if stats.error is not None and not self._sim_error:
+            self._sim_error = ' '.join(str(stats.error).split())
+            self.get_logger().error(f'The simulator stopped: {self._sim_error}')
+        self._update_behind(stats)
+        if self._behind:
+            self.get_logger().warn(
+                f'Fidelity {self.fidelity} cannot keep real time (real-time factor '
+                f'{stats.rtf:.2f}, lead {stats.lead_s * 1e3:.0f} ms, {stats.late_samples} late '
+                'samples).', throttle_duration_sec=10.0)
+        if self._n_stop and not self.finished.done():
+            if self._published >= self._n_stop:
+                self.get_logger().info(f'duration_s={self.settings.duration_s:g} s reached.')
+                self.finished.set_result('duration')
+            elif self._sim_error and self._sim_time >= stats.sim_time - 0.5 / self.sim_rate:
+                # Everything the simulator made before it failed is out: stop, exit 1.
+                self.exit_status = 1
+                self.finished.set_result('error')
+
+    def _update_behind(self, stats: Any) -> None:
+        """Behind: the producer has been late for BEHIND_AFTER_S, or samples came out late."""
+        now = time.monotonic()
+        if self.settings.clock_mode != 'realtime' or self._sim_error:
+            self._behind = False
+            return
+        late = int(stats.late_samples) > self._late_seen
+        self._late_seen = int(stats.late_samples)
+        if stats.behind or late:
+            if self._behind_since is None:
+                self._behind_since = now
+            self._behind = late or now - self._behind_since >= BEHIND_AFTER_S
+            self._behind_until = now + 1.0
+        elif now >= self._behind_until:
+            self._behind_since = None
+            self._behind = False
+
+    def _publish_block(self, block: Any) -> None:
+        if block.n == 0:
+            return
+        encoded = self._encoder.encode(block)
+        pubs = self._pubs
+        for topic, messages in encoded.items():
+            publish = pubs[topic].publish
+            for _, data in messages:
+                publish(data)
+        self._published += block.n
+        self._sim_time = block.t0 + block.n / block.sample_rate
+        self._last_cage = float(np.mean(block.cage_speed))
+        if self._status_timer is not None:
+            self._window.add(np.asarray(block.acceleration))
+        if self._clock_pub is not None:
+            ns = self._t0_ns + int(round((block.t0 + (block.n - 1) / block.sample_rate) * _NS))
+            self._clock_pub.publish(ClockMsg(clock=Time(sec=ns // _NS, nanosec=ns % _NS)))
+        if self._writer is not None:
+            with self._lock:
+                if self._writer is not None:
+                    self._record_encoded(encoded)
+
+    def health(self) -> diag.Health:
+        """Return the present state as a :class:`~reb_ros.node.diagnostics.Health`."""
+        st = self._last_stats or self.runner.stats()
+        return diag.Health(
+            sim_time=self._sim_time, rtf=float(st.rtf), lead_s=float(st.lead_s),
+            behind=self._behind, late_samples=int(st.late_samples), fidelity=self.fidelity,
+            clock_mode=self.settings.clock_mode, accepted_commands=self._accepted,
+            rejected_commands=self._rejected, rejected_recently=self._rejected_recently,
+            last_rejection=self._last_rejection, published=self._published,
+            recording=self._writer is not None, record_path=self._record_path,
+            record_messages=self._record_messages, record_dropped=self._dropped,
+            record_error=self._record_error,
+            error=self._sim_error)
+
+    def _on_diagnostics(self) -> None:
+        if self._closed:
+            return
+        status = diag.to_status(self.health(), f'{self.get_name()}: simulator', self.spec.name)
+        self._diag_pub.publish(diag.to_array(status, self.get_clock().now().to_msg()))
+        self._rejected_recently = 0
+
+    def status_line(self) -> str:
+        """Return the one-line status: simulated time, RTF, cage speed, vibration RMS."""
+        st = self._last_stats or self.runner.stats()
+        line = (f't={self._sim_time:9.3f} s  RTF {st.rtf:5.2f}  cage {self._last_cage:7.3f} '
+                f'rad/s  vibration RMS {self._window.rms():9.4g} m/s^2')
+        if self._writer is not None:
+            line += f'  bag {self._record_messages} msgs'
+        elif self._record_error:
+            line += '  bag FAILED'
+        if self._behind:
+            line += '  BEHIND'
+        return line
+
+    def _on_status(self) -> None:
+        if self._closed:
+            return
+        tty = sys.stderr.isatty()
+        sys.stderr.write(('\r' + self.status_line() + '\x1b[K') if tty
+                         else self.status_line() + '\n')
+        sys.stderr.flush()
+
+    # ------------------------------------------------------------------ shutdown
+    def shutdown(self) -> None:
+        """Stop the simulator thread and flush and close the bag. Calling it again is a no-op."""
+        if self._closed:
+            return
+        self._closed = True
+        if self._status_timer is not None and sys.stderr.isatty():
+            sys.stderr.write('\n')
+        if self.runner is not None:
+            self.runner.stop()
+        with self._lock:
+            writer, self._writer = self._writer, None
+        if writer is not None:
+            try:
+                writer.close()
+            except (BagError, OSError) as exc:
+                self._record_error = ' '.join(str(exc).split())
+                self.get_logger().error(f'Closing the bag failed: {self._record_error}')
+                return
+            self.get_logger().info(f'Bag closed: {self._record_path} '
+                                   f'({self._record_messages} messages).')
+
+
+def make_executor(kind: Optional[str] = None) -> Any:
+    """
+    Return the executor the node spins in.
+
+    Parameters
+    ----------
+    kind : str, optional
+        ``events`` (``rclpy.experimental.EventsExecutor``) or ``multi``
+        (``MultiThreadedExecutor``); default the ``REB_EXECUTOR`` environment variable, else
+        ``events``.
+
+    Returns
+    -------
+    Executor
+    """
+    kind = kind or os.environ.get('REB_EXECUTOR', 'events')
+    if kind == 'events':
+        try:
+            from rclpy.experimental import EventsExecutor
+            return EventsExecutor()
+        except ImportError:
+            pass
+    return MultiThreadedExecutor(num_threads=2)
+
+
+class _StopOnSignal:
+    """
+    SIGINT and SIGTERM handlers that end the spin loop cleanly.
+
+    rclpy's own handlers would shut the context down under a running callback (which then
+    fails to publish, and the bag's last block is lost); these only complete the node's
+    ``finished`` future, so the loop ends after the callback in progress and the node shuts
+    down with a valid context. Before the node exists (the start-up can take seconds) a
+    signal interrupts the start-up with KeyboardInterrupt.
+    """
+
+    def __init__(self) -> None:
+        self.node: Optional[BearingNode] = None
+        self.signal: Optional[str] = None
+        self._previous = {}
+
+    def __enter__(self) -> _StopOnSignal:
+        for sig in (signal.SIGINT, signal.SIGTERM):
+            self._previous[sig] = signal.signal(sig, self._handle)
+        return self
+
+    def __exit__(self, *exc_info: object) -> None:
+        for sig, previous in self._previous.items():
+            signal.signal(sig, previous)
+
+    def _handle(self, signum: int, frame: object) -> None:
+        self.signal = signal.Signals(signum).name
+        node = self.node
+        if node is None:
+            raise KeyboardInterrupt(self.signal)
+        if not node.finished.done():
+            node.finished.set_result(self.signal)
+
+
+def main(args: Optional[Sequence[str]] = None) -> int:
+    """
+    Run the bearing node until SIGINT, SIGTERM or ``duration_s``.
+
+    Parameters
+    ----------
+    args : sequence of str, optional
+        Command-line arguments (``--ros-args ...``); default ``sys.argv``.
+
+    Returns
+    -------
+    int
+        0 after a clean stop (signal or duration); 1 when the node cannot start, or when the
+        simulator failed before ``duration_s`` was reached.
+    """
+    rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
+    node = None
+    status = 0
+    with _StopOnSignal() as stop:
+        try:
+            node = BearingNode()
+            stop.node = node
+            executor = make_executor()
+            executor.add_node(node)
+            # With a timeout: rclpy 7.1's EventsExecutor busy-waits without running callbacks
+            # in spin_until_future_complete(future) when no timeout is given.
+            while rclpy.ok() and not node.finished.done():
+                executor.spin_until_future_complete(node.finished, timeout_sec=1.0)
+            if stop.signal:
+                node.get_logger().info(f'{stop.signal}: shutting down.')
+            status = node.exit_status
+        except (KeyboardInterrupt, ExternalShutdownException):
+            pass
+        except RebError as exc:
+            message = ' '.join(str(exc).split())
+            rclpy.logging.get_logger('bearing').error(message)
+            status = 1
+        finally:
+            if node is not None:
+                node.shutdown()
+                node.destroy_node()
+            rclpy.try_shutdown()
+    return status
+
+
+if __name__ == '__main__':
+    sys.exit(main())

@@ -1,0 +1,186 @@
+"""
+The node's ``/diagnostics`` status: what it reports and how the level is chosen.
+
+:func:`assess` is plain Python (tested without ROS); :func:`to_status` turns a
+:class:`Health` snapshot into one ``diagnostic_msgs/msg/DiagnosticStatus``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Optional
+
+from builtin_interfaces.msg import Time
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+
+OK, WARN, ERROR = 0, 1, 2
+_LEVEL_BYTES = {OK: DiagnosticStatus.OK, WARN: DiagnosticStatus.WARN,
+                ERROR: DiagnosticStatus.ERROR}
+
+
+@dataclass(frozen=True)
+class Health:
+    """
+    One snapshot of the node's state for ``/diagnostics``.
+
+    Attributes
+    ----------
+    sim_time : float
+        Simulated time of the last published sample (s).
+    rtf : float
+        Real-time factor over the last second (simulated s per wall s).
+    lead_s : float
+        How far the simulator is ahead of publication (s).
+    behind : bool
+        The simulator could not keep up with the wall clock in the last period.
+    late_samples : int
+        Samples published after their due time, since the start.
+    fidelity : str
+        Model fidelity in use.
+    clock_mode : str
+        ``realtime`` or ``sim``.
+    accepted_commands, rejected_commands : int
+        Command counts since the start (topics and parameters).
+    rejected_recently : int
+        Commands rejected since the previous report.
+    last_rejection : str
+        Reason of the most recent rejection ('' if none).
+    published : int
+        vibration messages published since the start.
+    recording : bool
+        Whether the bag is being written.
+    record_path : str
+        Bag directory ('' when not recording).
+    record_messages : int
+        Messages handed to the bag writer.
+    record_dropped : int
+        Messages lost when recording failed (not yet flushed at the failure).
+    record_error : str
+        Why recording failed ('' when it did not).
+    error : str
+        Why the simulator stopped (an IntegrationError), '' while it runs.
+    """
+
+    sim_time: float = 0.0
+    rtf: float = 0.0
+    lead_s: float = 0.0
+    behind: bool = False
+    late_samples: int = 0
+    fidelity: str = ''
+    clock_mode: str = 'realtime'
+    accepted_commands: int = 0
+    rejected_commands: int = 0
+    rejected_recently: int = 0
+    last_rejection: str = ''
+    published: int = 0
+    recording: bool = False
+    record_path: str = ''
+    record_messages: int = 0
+    record_dropped: int = 0
+    record_error: str = ''
+    error: str = ''
+
+
+def assess(h: Health) -> tuple[int, str]:
+    """
+    Choose the level and message of a snapshot.
+
+    ERROR when the simulator failed; WARN when it is behind real time (realtime clock mode
+    only), commands were rejected since the previous report, or recording failed; OK otherwise.
+
+    Parameters
+    ----------
+    h : Health
+        The snapshot.
+
+    Returns
+    -------
+    level : int
+        0 OK, 1 WARN, 2 ERROR.
+    message : str
+        A short summary: the problems joined by '; ', or 'running'.
+    """
+    if h.error:
+        return ERROR, f'simulator failed: {h.error}'
+    problems = []
+    if h.behind and h.clock_mode == 'realtime':
+        problems.append(f'behind real time (real-time factor {h.rtf:.2f}, fidelity '
+                        f'{h.fidelity})')
+    if h.rejected_recently:
+        problems.append(f'{h.rejected_recently} command(s) rejected: {h.last_rejection}')
+    if h.record_error:
+        problems.append(f'recording failed: {h.record_error}')
+    if problems:
+        return WARN, '; '.join(problems)
+    return OK, 'running'
+
+
+def values(h: Health) -> list[tuple[str, str]]:
+    """
+    Return the key/value pairs of a snapshot, in report order.
+
+    Parameters
+    ----------
+    h : Health
+        The snapshot.
+
+    Returns
+    -------
+    list of (str, str)
+    """
+    if h.recording:
+        state = 'recording'
+    elif h.record_error:
+        state = 'failed'
+    else:
+        state = 'off'
+    return [
+        ('real-time factor', f'{h.rtf:.3f}'),
+        ('buffer lead (s)', f'{h.lead_s:.4f}'),
+        ('behind real time', str(h.behind).lower()),
+        ('late samples', str(h.late_samples)),
+        ('sim time (s)', f'{h.sim_time:.4f}'),
+        ('fidelity', h.fidelity),
+        ('clock mode', h.clock_mode),
+        ('vibration messages', str(h.published)),
+        ('accepted commands', str(h.accepted_commands)),
+        ('rejected commands', str(h.rejected_commands)),
+        ('last rejection', h.last_rejection),
+        ('recording', state),
+        ('record path', h.record_path),
+        ('record messages', str(h.record_messages)),
+        ('record dropped', str(h.record_dropped)),
+        ('record failure', h.record_error),
+        ('simulator error', h.error),
+    ]
+
+
+def to_status(h: Health, name: str, hardware_id: str) -> DiagnosticStatus:
+    """
+    Build the ``DiagnosticStatus`` of a snapshot.
+
+    Parameters
+    ----------
+    h : Health
+        The snapshot.
+    name : str
+        Status name, ``'<node name>: simulator'``.
+    hardware_id : str
+        The bearing's name.
+
+    Returns
+    -------
+    DiagnosticStatus
+    """
+    level, message = assess(h)
+    return DiagnosticStatus(level=_LEVEL_BYTES[level], name=name, message=message,
+                            hardware_id=hardware_id,
+                            values=[KeyValue(key=k, value=v) for k, v in values(h)])
+
+
+def to_array(status: DiagnosticStatus, stamp: Optional[Time] = None) -> DiagnosticArray:
+    """Wrap one status in a ``DiagnosticArray`` stamped ``stamp``."""
+    array = DiagnosticArray(status=[status])
+    if stamp is not None:
+        array.header.stamp = stamp
+    return array

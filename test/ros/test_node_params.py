@@ -1,0 +1,346 @@
+"""
+The bearing node's parameters in this process: declaration, start-up checks, run-time validation.
+
+No second process: the node is built in a private rclpy context and its callbacks are called
+directly (commands as serialised bytes, as its raw subscriptions receive them).
+"""
+
+from __future__ import annotations
+
+import argparse
+import datetime
+import math
+from pathlib import Path
+
+import pytest
+import yaml
+
+pytestmark = pytest.mark.ros
+
+rclpy = pytest.importorskip('rclpy')
+
+from geometry_msgs.msg import WrenchStamped  # noqa: E402
+from rclpy.parameter import Parameter  # noqa: E402
+from rclpy.serialization import serialize_message  # noqa: E402
+from std_msgs.msg import Float64  # noqa: E402
+
+from reb_ros.cli import build_parser  # noqa: E402
+from reb_ros.cli.node import ros_arguments  # noqa: E402
+from reb_ros.node import diagnostics as diag  # noqa: E402
+from reb_ros.node import params as P  # noqa: E402
+
+REPO = Path(__file__).resolve().parents[2]
+PARAMS_FILE = REPO / 'config' / 'bearing.params.yaml'
+
+
+class FakeRunner:
+    """Stands in for the RealtimeRunner after start-up: records the commands it is given."""
+
+    def __init__(self, real) -> None:
+        self.real = real
+        self.commands = []
+
+    def command_speed(self, omega, max_accel):
+        self.commands.append(('speed', omega, max_accel))
+
+    def command_load(self, force, moment):
+        self.commands.append(('load', tuple(force), tuple(moment)))
+
+    def stats(self):
+        return self.real.stats()
+
+    def take_due(self):
+        return []
+
+    def stop(self, timeout=2.0):
+        pass
+
+
+def make_node(*ros_args: str):
+    """Build a BearingNode in its own context from ``--ros-args`` arguments."""
+    from rclpy.signals import SignalHandlerOptions
+
+    from reb_ros.node.bearing_node import BearingNode
+
+    context = rclpy.Context()
+    rclpy.init(args=['test', '--ros-args', *ros_args], context=context,
+               signal_handler_options=SignalHandlerOptions.NO)
+    try:
+        node = BearingNode(context=context)
+    except BaseException:
+        rclpy.try_shutdown(context=context)
+        raise
+    return node, context
+
+
+def close_node(node, context) -> None:
+    node.shutdown()
+    node.destroy_node()
+    rclpy.try_shutdown(context=context)
+
+
+@pytest.fixture(scope='module')
+def node(ros_env):
+    """Yield a node at the reduced fidelity whose runner is replaced by a FakeRunner."""
+    n, context = make_node('-p', 'fidelity:=reduced')
+    real = n.runner
+    real.stop()
+    n.runner = FakeRunner(real)
+    try:
+        yield n
+    finally:
+        n.runner = real
+        close_node(n, context)
+
+
+@pytest.fixture
+def fresh(node):
+    """Return the module's node with its command list emptied."""
+    node.runner.commands.clear()
+    return node
+
+
+# ------------------------------------------------------------------ the table and the file
+
+def test_params_file_documents_every_parameter_with_its_default():
+    text = PARAMS_FILE.read_text(encoding='utf-8')
+    values = yaml.safe_load(text)['bearing']['ros__parameters']
+    assert list(values) == [p.name for p in P.PARAMETERS]
+    for spec in P.PARAMETERS:
+        value = values[spec.name]
+        assert type(value) is type(spec.default), spec.name
+        if isinstance(value, float):
+            assert value == pytest.approx(spec.default, rel=1e-12), spec.name
+        else:
+            assert value == spec.default, spec.name
+    lines = text.splitlines()
+    for i, line in enumerate(lines):
+        key = line.strip().split(':')[0]
+        if key in P.BY_NAME and line.startswith('    ' + key + ':'):
+            assert lines[i - 1].strip().startswith('#'), f'{key} has no comment above it'
+
+
+def test_descriptors_carry_ranges_and_read_only():
+    d = P.BY_NAME['sample_rate_hz'].descriptor()
+    assert d.read_only and d.integer_range[0].from_value == 100
+    d = P.BY_NAME['shaft_speed'].descriptor()
+    assert not d.read_only and d.floating_point_range[0].to_value == pytest.approx(1e4)
+    assert 'full' in P.BY_NAME['fidelity'].descriptor().additional_constraints
+    for name in ('bearing', 'damage', 'fidelity', 'record', 'record_dir', 'clock_mode'):
+        assert P.BY_NAME[name].read_only, name
+    for name in ('shaft_speed', 'radial_load', 'max_shaft_speed', 'publish_period_s'):
+        assert not P.BY_NAME[name].read_only, name
+
+
+@pytest.mark.parametrize('name, value, words', [
+    ('shaft_speed', math.nan, ['shaft_speed', 'nan', 'finite']),
+    ('shaft_speed', math.inf, ['shaft_speed', 'inf']),
+    ('shaft_speed', 2000.0, ['shaft_speed', '2000', 'max_shaft_speed']),
+    ('shaft_speed', -1.0, ['shaft_speed', '-1', 'outside']),
+    ('fidelity', 'fast', ['fidelity', "'fast'", 'full']),
+    ('radial_load', 60000.0, ['radial_load', '60000', 'max_load']),
+    ('max_shaft_speed', 10.0, ['max_shaft_speed', 'below', 'shaft_speed']),
+    ('damage', ['outer:width=0.1'], ['damage', 'depth']),
+    ('damage', ['rim:width=0.1,depth=1e-4'], ['damage', 'rim']),
+    ('publish_period_s', 0.5, ['publish_period_s', '0.5', 'outside']),
+])
+def test_check_names_parameter_value_and_reason(name, value, words):
+    values = {p.name: p.default for p in P.PARAMETERS}
+    reason = P.check(name, value, values)
+    assert reason is not None
+    for word in words:
+        assert word in reason, (word, reason)
+
+
+def test_check_accepts_defaults_and_settings_parse_damage():
+    values = {p.name: p.default for p in P.PARAMETERS}
+    assert P.check_all(values) == []
+    s = P.Settings.from_values({'damage': ['', ' outer:width=0.0847,depth=0.13e-3 ']})
+    assert s.damage == ('outer:width=0.0847,depth=0.13e-3',)
+    assert P.Settings.from_values({'damage': None}).damage == ()
+    with pytest.raises(P.ParameterError, match='sample_rate_hz=50'):
+        P.Settings.from_values({'sample_rate_hz': 50})
+
+
+def test_bag_directory_parent_or_exact():
+    now = datetime.datetime(2024, 5, 6, 7, 8, 9)
+    assert P.bag_directory('bags/', 'bearing', now) == Path('bags/bearing_20240506_070809')
+    assert P.bag_directory('/tmp/x/run1', 'bearing', now) == Path('/tmp/x/run1')
+
+
+# ------------------------------------------------------------------ start-up
+
+def test_params_file_and_overrides_at_start(ros_env):
+    n, context = make_node('--params-file', str(PARAMS_FILE), '-p', 'fidelity:=reduced',
+                           '-p', 'radial_load:=2000.0', '-r', '__node:=brg',
+                           '-r', '__ns:=/line1')
+    try:
+        assert n.get_fully_qualified_name() == '/line1/brg'
+        assert n.get_parameter('radial_load').value == 2000.0
+        assert n.get_parameter('bearing').value == 'er16k'
+        assert n.settings.damage == ()
+        assert n.fidelity == 'reduced'
+        assert n.describe_parameter('bearing').read_only
+        assert n._command_topics['cmd/shaft_speed'] == '/line1/cmd/shaft_speed'
+        assert n._pubs['vibration'].topic_name == '/line1/vibration'
+    finally:
+        close_node(n, context)
+
+
+@pytest.mark.parametrize('override, words', [
+    ('sample_rate_hz:=10240.0', ['sample_rate_hz']),
+    ('shaft_speed:=20', ['shaft_speed', 'decimal point']),
+    ('fidelity:=turbo', ['fidelity', 'turbo']),
+    ('damage:=["outer:width=0.1,depth=-1e-4"]', ['damage', 'depth']),
+    ('damage:=["ball12:width=0.1,depth=1e-4"]', ['damage', 'ball12']),
+    ('max_shaft_speed:=5.0', ['max_shaft_speed', 'shaft_speed']),
+    ('bearing:=/nonexistent/spec.yaml', ['nonexistent']),
+])
+def test_bad_start_values_raise_a_reb_error_naming_them(ros_env, override, words):
+    from reb_ros.errors import RebError
+
+    with pytest.raises(RebError) as info:
+        n, context = make_node('-p', 'fidelity:=reduced', '-p', override)
+        close_node(n, context)
+    for word in words:
+        assert word in str(info.value), (word, str(info.value))
+
+
+# ------------------------------------------------------------------ run time
+
+def test_read_only_parameters_cannot_change(fresh):
+    for param in (Parameter('bearing', value='skf6205'),
+                  Parameter('sample_rate_hz', value=20480),
+                  Parameter('record', value=True)):
+        result = fresh.set_parameters([param])[0]
+        assert not result.successful
+        assert param.name in result.reason
+    assert fresh.runner.commands == []
+
+
+def test_runtime_values_validated_with_a_reason(fresh):
+    rejected_before = fresh._rejected
+    cases = [
+        (Parameter('shaft_speed', value=5000.0), 'max_shaft_speed'),
+        (Parameter('shaft_speed', value=math.nan), 'nan'),
+        (Parameter('radial_load', value=1.0e5), 'max_load'),
+        (Parameter('shaft_speed', value=10), 'type'),
+        (Parameter('publish_period_s', value=2.0), 'range'),
+    ]
+    for param, word in cases:
+        result = fresh.set_parameters([param])[0]
+        assert not result.successful, param.name
+        assert word in result.reason, result.reason
+        assert param.name in result.reason or word in ('type', 'range'), result.reason
+    assert fresh.runner.commands == []
+    assert fresh._rejected > rejected_before
+    assert fresh.get_parameter('shaft_speed').value == pytest.approx(200 * math.pi / 30)
+
+
+def test_runtime_changes_become_commands(fresh):
+    assert fresh.set_parameters([Parameter('max_shaft_acceleration', value=20.0)])[0].successful
+    assert fresh.set_parameters([Parameter('shaft_speed', value=30.0)])[0].successful
+    assert fresh.runner.commands[-1] == ('speed', 30.0, 20.0)
+    assert fresh.set_parameters([Parameter('radial_load', value=2500.0)])[0].successful
+    assert fresh.runner.commands[-1] == ('load', (0.0, -2500.0, 0.0), (0.0, 0.0, 0.0))
+    # Both in one atomic change: the check sees the new limit.
+    result = fresh.set_parameters_atomically([Parameter('max_shaft_speed', value=2000.0),
+                                              Parameter('shaft_speed', value=1500.0)])
+    assert result.successful
+    assert fresh.runner.commands[-1][:2] == ('speed', 1500.0)
+    assert fresh.set_parameters([Parameter('publish_period_s', value=0.02)])[0].successful
+    assert fresh._publish_timer.timer_period_ns == 20_000_000
+    fresh.set_parameters([Parameter('shaft_speed', value=200 * math.pi / 30),
+                          Parameter('publish_period_s', value=0.01),
+                          Parameter('max_shaft_speed', value=1000.0),
+                          Parameter('radial_load', value=1600.0)])
+
+
+def _speed(value: float) -> bytes:
+    return serialize_message(Float64(data=value))
+
+
+def _wrench(fx: float, fy: float, fz: float, frame: str = 'bearing', tz: float = 0.0) -> bytes:
+    msg = WrenchStamped()
+    msg.header.frame_id = frame
+    msg.wrench.force.x, msg.wrench.force.y, msg.wrench.force.z = fx, fy, fz
+    msg.wrench.torque.z = tz
+    return serialize_message(msg)
+
+
+def test_bad_commands_rejected_and_counted(fresh):
+    accepted, rejected = fresh._accepted, fresh._rejected
+    for data in (_speed(math.nan), _speed(math.inf), _speed(-3.0), _speed(1.0e6)):
+        fresh._on_speed(data)
+    for data in (_wrench(0.0, math.nan, 0.0), _wrench(0.0, -1.0e6, 0.0),
+                 _wrench(0.0, -100.0, 0.0, frame='map'), _wrench(0.0, -100.0, 0.0, tz=1e4)):
+        fresh._on_load(data)
+    fresh._on_speed(b'\x00\x01\x00\x00\x01')      # truncated CDR
+    assert fresh.runner.commands == []
+    assert fresh._rejected - rejected == 9
+    assert fresh._accepted == accepted
+    health = fresh.health()
+    assert health.rejected_recently >= 9
+    level, message = diag.assess(health)
+    assert level == diag.WARN and 'rejected' in message
+    fresh._on_diagnostics()                          # publishes and resets the period count
+    assert fresh.health().rejected_recently == 0
+
+
+def test_good_commands_reach_the_runner(fresh):
+    fresh._on_speed(_speed(41.0))
+    fresh._on_load(_wrench(0.0, -3000.0, 100.0, frame=''))
+    assert fresh.runner.commands == [
+        ('speed', 41.0, fresh.get_parameter('max_shaft_acceleration').value),
+        ('load', (0.0, -3000.0, 100.0), (0.0, 0.0, 0.0)),
+    ]
+
+
+# ------------------------------------------------------------------ diagnostics levels
+
+def test_diagnostic_levels():
+    assert diag.assess(diag.Health())[0] == diag.OK
+    assert diag.assess(diag.Health(behind=True, rtf=0.3, fidelity='full'))[0] == diag.WARN
+    assert diag.assess(diag.Health(behind=True, clock_mode='sim'))[0] == diag.OK
+    assert diag.assess(diag.Health(record_error='disk full'))[0] == diag.WARN
+    level, message = diag.assess(diag.Health(error='ball 3 penetrates', record_error='x'))
+    assert level == diag.ERROR and 'ball 3' in message
+    status = diag.to_status(diag.Health(rtf=1.25, recording=True, record_path='b'),
+                            'bearing: simulator', 'ER16K')
+    keys = {kv.key: kv.value for kv in status.values}
+    assert status.name == 'bearing: simulator' and status.hardware_id == 'ER16K'
+    assert keys['real-time factor'] == '1.250' and keys['recording'] == 'recording'
+    for key in ('buffer lead (s)', 'late samples', 'accepted commands', 'rejected commands',
+                'fidelity', 'sim time (s)', 'record path', 'record messages', 'record failure'):
+        assert key in keys
+
+
+# ------------------------------------------------------------------ reb node flags
+
+def test_reb_node_flags_become_parameters():
+    parser = build_parser()
+    args = parser.parse_args(['node', '--damage', 'outer:width=0.0847,depth=0.13e-3',
+                              '--damage', 'ball2:width=0.2,depth=1e-5', '--speed-rpm', '300',
+                              '--radial-load', '1600', '--record', 'bags/x y', '--duration',
+                              '2', '--status', '--fidelity', 'reduced', '--ros-args', '-r',
+                              '__ns:=/line1'])
+    out = ros_arguments(args)
+    assert out[0] == '--ros-args' and out[-2:] == ['-r', '__ns:=/line1']
+    params = dict(a.split(':=', 1) for a in out[1:-2] if a != '-p')
+    assert yaml.safe_load(params['damage']) == ['outer:width=0.0847,depth=0.13e-3',
+                                               'ball2:width=0.2,depth=1e-5']
+    assert float(params['shaft_speed']) == pytest.approx(300 * math.pi / 30)
+    assert '.' in params['radial_load']
+    assert params['record'] == 'true' and yaml.safe_load(params['record_dir']) == 'bags/x y'
+    assert params['duration_s'] == '2.0' and params['status_line'] == 'true'
+    assert params['fidelity'] == 'reduced'
+
+
+def test_reb_node_rejects_bad_numbers():
+    from reb_ros.errors import ModelError
+
+    for flags in (['--speed-rpm', 'nan'], ['--speed-rpm', '-5'], ['--duration', '0']):
+        args = build_parser().parse_args(['node', *flags])
+        with pytest.raises(ModelError, match=flags[0]):
+            ros_arguments(args)
+    assert isinstance(build_parser().parse_args(['node']), argparse.Namespace)
