@@ -1,0 +1,300 @@
+"""
+Real-time factor, CPU use and end-to-end latency of the bearing node at its default settings.
+
+Starts ``reb node --record DIR`` (DIR a temporary folder, removed afterwards unless
+``--keep``) with every other setting at its default (the bundled ER16K, healthy, 200 rpm,
+1600 N, 10240 Hz, ``fidelity: auto``) and, in this process, a subscriber of ``vibration``
+(raw, best effort, an EventsExecutor) and of ``/diagnostics``. After the first vibration
+message and ``--settle`` seconds it measures for ``--duration`` seconds (default 15):
+
+- real-time factor: from ``/diagnostics`` (``real-time factor``, the node's own estimate
+  over its last second) and from the stamps, simulated seconds received per wall second;
+- CPU use of the node process (% of one core: utime + stime from ``/proc/<pid>/stat``, all
+  its threads, over the measurement);
+- end-to-end latency: receipt wall time minus the wall time the sample was due. In realtime
+  clock mode the node stamps sample k with ``t0 + k / rate``, t0 the ROS (system) time when
+  its simulation clock started, so ``receipt - stamp`` is that latency directly; the same
+  with the start offset estimated from the samples (``offset = min(receipt - stamp)`` over
+  the first 1000) is printed too, which does not depend on the two clocks agreeing;
+- samples dropped at the subscriber: missing indices on the stamp grid.
+
+Every process runs with ``ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST``, ``ROS_LOG_DIR`` (default
+``.roslog`` of the checkout) and ``ROS_DOMAIN_ID`` from the environment or else random in
+140-169. Prints a table and, last, one JSON line (``--json``: only that).
+
+Run: ``PYTHONPATH=. .venv/bin/python bench/bench_node.py`` (checkout) or
+``.venv/bin/python bench/bench_node.py`` (installed package).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+from pathlib import Path
+import random
+import shutil
+import signal
+import subprocess
+import sys
+import tempfile
+import threading
+import time
+
+import numpy as np
+
+REPO = Path(__file__).resolve().parents[1]
+NS = 10**9
+
+
+def _environment() -> dict[str, str]:
+    env = dict(os.environ)
+    env['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
+    env.setdefault('ROS_LOG_DIR', str(REPO / '.roslog'))
+    env.setdefault('ROS_DOMAIN_ID', str(random.randint(140, 169)))
+    env.pop('ROS_LOCALHOST_ONLY', None)
+    env['PYTHONUNBUFFERED'] = '1'
+    return env
+
+
+def _cpu_seconds(pid: int) -> float:
+    """Return utime + stime of a process, all threads (s)."""
+    with open(f'/proc/{pid}/stat', encoding='ascii') as f:
+        text = f.read()
+    fields = text[text.rindex(')') + 2:].split()
+    # Fields after the command name start at 3 (state): utime is 14, stime 15.
+    return (int(fields[11]) + int(fields[12])) / os.sysconf('SC_CLK_TCK')
+
+
+def _percentiles(values: np.ndarray) -> dict[str, float]:
+    if values.size == 0:
+        return {'p50': float('nan'), 'p99': float('nan'), 'max': float('nan')}
+    return {'p50': float(np.percentile(values, 50)), 'p99': float(np.percentile(values, 99)),
+            'max': float(values.max())}
+
+
+class _Subscriber:
+    """Vibration (raw) and diagnostics subscriber spun in a background thread."""
+
+    def __init__(self) -> None:
+        from diagnostic_msgs.msg import DiagnosticArray
+        import rclpy
+        from rclpy.experimental import EventsExecutor
+        from rclpy.node import Node
+        from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
+        from rclpy.signals import SignalHandlerOptions
+        from sensor_msgs.msg import Imu
+
+        from reb_ros.node.topic_tools import header_stamp_ns
+
+        self._stamp = header_stamp_ns
+        self.context = rclpy.Context()
+        rclpy.init(context=self.context, signal_handler_options=SignalHandlerOptions.NO)
+        self.node = Node('reb_bench_subscriber', context=self.context, enable_rosout=False,
+                         start_parameter_services=False)
+        deep = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1000,
+                          reliability=ReliabilityPolicy.BEST_EFFORT)
+        self.recording = False
+        self.receipt: list[int] = []
+        self.stamps: list[int] = []
+        self.first_receipt: list[int] = []
+        self.first_stamps: list[int] = []
+        self.diagnostics: list[tuple[int, dict[str, str]]] = []
+        self.node.create_subscription(Imu, 'vibration', self._on_vibration, deep, raw=True)
+        self.node.create_subscription(DiagnosticArray, '/diagnostics', self._on_diag, 10)
+        self.executor = EventsExecutor(context=self.context)
+        self.executor.add_node(self.node)
+        self._running = True
+        self._thread = threading.Thread(target=self._spin, daemon=True)
+        self._thread.start()
+
+    def _spin(self) -> None:
+        while self._running and self.context.ok():
+            self.executor.spin_once(timeout_sec=0.05)
+
+    def _on_vibration(self, raw: bytes) -> None:
+        now = time.time_ns()
+        if self.recording:
+            self.receipt.append(now)
+            self.stamps.append(self._stamp(raw))
+        elif len(self.first_receipt) < 1000:
+            self.first_receipt.append(now)
+            self.first_stamps.append(self._stamp(raw))
+
+    def _on_diag(self, msg) -> None:
+        values = {kv.key: kv.value for status in msg.status for kv in status.values}
+        self.diagnostics.append((time.monotonic_ns(), values))
+
+    def close(self) -> None:
+        import rclpy
+
+        self._running = False
+        self._thread.join(5.0)
+        self.executor.shutdown()
+        self.node.destroy_node()
+        rclpy.try_shutdown(context=self.context)
+
+
+def _wait(predicate, timeout: float, what: str, proc: subprocess.Popen) -> None:
+    deadline = time.monotonic() + timeout
+    while not predicate():
+        if proc.poll() is not None:
+            raise SystemExit(f'bench_node: the node exited ({proc.returncode}) while waiting '
+                             f'for {what}')
+        if time.monotonic() > deadline:
+            raise SystemExit(f'bench_node: timed out waiting for {what}')
+        time.sleep(0.02)
+
+
+def measure(duration: float, settle: float, record_dir: Path, extra: list[str]) -> dict:
+    """
+    Run the node and the subscriber; return the measurements.
+
+    Parameters
+    ----------
+    duration : float
+        Measurement time (s).
+    settle : float
+        Time after the first message before measuring (s).
+    record_dir : Path
+        Where the node records.
+    extra : list of str
+        More arguments for ``reb node``.
+
+    Returns
+    -------
+    dict
+        The numbers of the table.
+
+    """
+    env = _environment()
+    os.environ.update({k: env[k] for k in ('ROS_AUTOMATIC_DISCOVERY_RANGE', 'ROS_LOG_DIR',
+                                           'ROS_DOMAIN_ID')})
+    log = open(record_dir.parent / 'node.log', 'wb')
+    cmd = [sys.executable, '-m', 'reb_ros.cli', 'node', '--record', str(record_dir), *extra]
+    proc = subprocess.Popen(cmd, env=env, stdout=log, stderr=subprocess.STDOUT,
+                            stdin=subprocess.DEVNULL,
+                            preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
+    t_launch = time.monotonic()
+    sub = _Subscriber()
+    try:
+        _wait(lambda: len(sub.first_receipt) > 0, 180, 'the first vibration message', proc)
+        startup = time.monotonic() - t_launch
+        _wait(lambda: len(sub.first_receipt) >= 1000, 30, '1000 samples', proc)
+        time.sleep(settle)
+        n_diag0 = len(sub.diagnostics)
+        cpu0, wall0 = _cpu_seconds(proc.pid), time.monotonic()
+        sub.recording = True
+        time.sleep(duration)
+        sub.recording = False
+        cpu1, wall1 = _cpu_seconds(proc.pid), time.monotonic()
+        diags = [v for _, v in sub.diagnostics[n_diag0:]]
+    finally:
+        sub.close()
+        if proc.poll() is None:
+            proc.send_signal(signal.SIGINT)
+        try:
+            status = proc.wait(30)
+        except subprocess.TimeoutExpired:
+            proc.kill()
+            status = proc.wait(10)
+        log.close()
+
+    receipt = np.array(sub.receipt, dtype=np.int64)
+    stamps = np.array(sub.stamps, dtype=np.int64)
+    first_r = np.array(sub.first_receipt, dtype=np.int64)
+    first_s = np.array(sub.first_stamps, dtype=np.int64)
+    rate = float(diags[-1].get('sample rate (Hz)', 'nan')) if diags else float('nan')
+    if not np.isfinite(rate) and stamps.size > 1:
+        rate = float(round(NS / float(np.median(np.diff(stamps)))))
+    expected = int(round((stamps[-1] - stamps[0]) * rate / NS)) + 1 if stamps.size else 0
+    latency = (receipt - stamps) / 1e6
+    offset = int(np.min(first_r - first_s)) if first_r.size else 0
+    latency_est = (receipt - stamps - offset) / 1e6
+    rtf_diag = [float(d['real-time factor']) for d in diags if 'real-time factor' in d]
+    span_wall = (receipt[-1] - receipt[0]) / NS if receipt.size > 1 else float('nan')
+    span_sim = (stamps[-1] - stamps[0]) / NS if stamps.size > 1 else float('nan')
+    last = diags[-1] if diags else {}
+    return {
+        'node_args': extra,
+        'exit_status': status,
+        'startup_s': round(startup, 2),
+        'duration_s': round(wall1 - wall0, 3),
+        'fidelity': last.get('fidelity', '?'),
+        'rate_hz': rate,
+        'rtf_diagnostics_mean': float(np.mean(rtf_diag)) if rtf_diag else float('nan'),
+        'rtf_diagnostics_min': float(np.min(rtf_diag)) if rtf_diag else float('nan'),
+        'rtf_stamps': span_sim / span_wall,
+        'buffer_lead_s': float(last.get('buffer lead (s)', 'nan')),
+        'late_samples': int(last.get('late samples', '0') or 0),
+        'behind': last.get('behind real time', '?'),
+        'cpu_percent_of_one_core': 100.0 * (cpu1 - cpu0) / (wall1 - wall0),
+        'latency_ms': _percentiles(latency),
+        'latency_est_ms': _percentiles(latency_est),
+        'received': int(stamps.size),
+        'expected': expected,
+        'dropped': max(0, expected - int(stamps.size)),
+        'recording': last.get('recording', '?'),
+        'record_messages': int(last.get('record messages', '0') or 0),
+        'cpus': os.cpu_count(),
+    }
+
+
+def table(r: dict) -> str:
+    """Format the measurements as a table."""
+    lat, est = r['latency_ms'], r['latency_est_ms']
+    rows = [
+        ('node', f'reb node --record DIR {" ".join(r["node_args"])}'.strip()),
+        ('fidelity', r['fidelity']),
+        ('start-up to first sample', f'{r["startup_s"]:.1f} s'),
+        ('measured', f'{r["duration_s"]:.1f} s'),
+        ('real-time factor (diagnostics)',
+         f'mean {r["rtf_diagnostics_mean"]:.3f}, min {r["rtf_diagnostics_min"]:.3f}'),
+        ('real-time factor (stamps/wall)', f'{r["rtf_stamps"]:.4f}'),
+        ('buffer lead', f'{r["buffer_lead_s"] * 1e3:.1f} ms'),
+        ('late samples / behind', f'{r["late_samples"]} / {r["behind"]}'),
+        ('node CPU', f'{r["cpu_percent_of_one_core"]:.0f} % of one core '
+                     f'({r["cpus"]} cores)'),
+        ('latency receipt - stamp', f'p50 {lat["p50"]:.2f} ms, p99 {lat["p99"]:.2f} ms, '
+                                    f'max {lat["max"]:.2f} ms'),
+        ('latency, offset estimated', f'p50 {est["p50"]:.2f} ms, p99 {est["p99"]:.2f} ms, '
+                                      f'max {est["max"]:.2f} ms'),
+        ('samples received / expected', f'{r["received"]} / {r["expected"]} '
+                                        f'({r["dropped"]} dropped)'),
+        ('recording', f'{r["recording"]}, {r["record_messages"]} messages'),
+        ('node exit status', str(r['exit_status'])),
+    ]
+    width = max(len(k) for k, _ in rows)
+    return '\n'.join(f'{k:<{width}}  {v}' for k, v in rows)
+
+
+def main() -> int:
+    """Run the benchmark and print the table and a JSON line."""
+    parser = argparse.ArgumentParser(description=__doc__.strip().splitlines()[0])
+    parser.add_argument('--duration', type=float, default=15.0, help='measurement time (s)')
+    parser.add_argument('--settle', type=float, default=2.0,
+                        help='time after the first sample before measuring (s)')
+    parser.add_argument('--keep', action='store_true', help='keep the recorded bag')
+    parser.add_argument('--json', action='store_true', help='print only the JSON line')
+    parser.add_argument('node_args', nargs='*', metavar='ARG',
+                        help='more arguments for reb node (after --), e.g. --fidelity reduced')
+    args = parser.parse_args()
+    tmp = Path(tempfile.mkdtemp(prefix='reb_bench_node_'))
+    try:
+        result = measure(args.duration, args.settle, tmp / 'bags', args.node_args)
+    finally:
+        if args.keep:
+            print(f'bag and node log kept in {tmp}', file=sys.stderr)
+        else:
+            shutil.rmtree(tmp, ignore_errors=True)
+        fastdds = Path(sys.executable).with_name('fastdds')
+        if fastdds.exists():
+            subprocess.run([str(fastdds), 'shm', 'clean'], capture_output=True, check=False)
+    if not args.json:
+        print(table(result))
+    print(json.dumps(result, sort_keys=True))
+    return 0
+
+
+if __name__ == '__main__':
+    sys.exit(main())
