@@ -17,7 +17,6 @@ from pathlib import Path
 import sys
 from typing import Any
 
-from reb_ros.analysis import analyze, mean_after, plot_report
 from reb_ros.errors import BagError
 
 #: Metadata key of the bearing spec YAML text in a bag written by reb_ros.
@@ -115,6 +114,8 @@ def run(args: argparse.Namespace) -> int:
     data = read_data(args.bag)
     skip = float(args.skip)
     t0 = float(data.vibration_t[0]) if len(data.vibration_t) else 0.0
+    from reb_ros.analysis import analyze, mean_after, plot_report  # scipy: only when used
+
     shaft_speed = mean_after(data.shaft_t, data.shaft_speed, t0 + skip)
     fault_freqs = expected_frequencies(data, shaft_speed, f'{args.bag} (metadata {SPEC_KEY})')
     report = analyze(data, fault_freqs, skip=skip, axis=args.axis)

@@ -14,10 +14,13 @@ from pathlib import Path
 import shlex
 import sys
 import time
+from typing import TYPE_CHECKING
 
 from ..errors import ModelError, RebError
-from ..model.build import Defect
-from ..sim.simulator import Profile, RunConfig, Simulator, constant
+
+if TYPE_CHECKING:
+    from ..model.build import Defect
+    from ..sim.simulator import RunConfig
 
 RPM = math.pi / 30.0
 
@@ -54,6 +57,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 def parse_damage(text: str) -> Defect:
     """Parse ``SITE:width=RAD,depth=M[,position=RAD][,kind=spall|debris]``."""
+    from ..model.build import Defect  # numpy/scipy: imported when used
     site, sep, rest = text.partition(':')
     site = site.strip()
     if site not in ('outer', 'inner') and not (site.startswith('ball') and site[4:].isdigit()):
@@ -129,6 +133,7 @@ def _check_number(name: str, value: float, allow_zero: bool = True) -> None:
 
 def run_config(args: argparse.Namespace) -> RunConfig:
     """Build the RunConfig of the command line."""
+    from ..sim.simulator import Profile, RunConfig, constant
     _check_number('--duration', args.duration, allow_zero=False)
     _check_number('--speed-rpm', args.speed_rpm)
     _check_number('--sample-rate-hz', args.sample_rate_hz, allow_zero=False)
@@ -185,6 +190,7 @@ class Progress:
 def run(args: argparse.Namespace) -> int:
     """Run ``reb simulate``."""
     from ..io import BagWriter
+    from ..sim.simulator import Simulator
     from ..spec import dump_spec, load_spec
 
     spec = load_spec(args.bearing)
