@@ -180,8 +180,9 @@ class RealtimeRunner:
         rtf = 0.0
         if len(hist) >= 2:
             (w0, s0), (w1, s1) = hist[0], hist[-1]
-            # Include the time since the last block so a stalled producer shows.
-            span = max(now, w1) - w0
+            # Include the time since the last block only when the producer has stalled (a
+            # block is normally produced every few tens of ms), so a steady run reads 1.0.
+            span = (w1 - w0) if now - w1 < 0.25 else now - w0
             rtf = (s1 - s0) / span if span > 0 else 0.0
         elapsed = (now - self._start_wall) if self.mode == 'realtime' else self._handed_t
         lead = produced - self.due_time() if self.mode == 'realtime' else produced - \
