@@ -199,10 +199,13 @@ def test_packing_balls_must_not_overlap():
 
 
 def test_configuration_values():
-    for planned in ('angular_contact', 'four_point', 'thrust'):
+    for planned in ('four_point', 'thrust'):
         msg = _error(_with('configuration', planned))
         assert f"configuration = '{planned}'" in msg
         assert 'not implemented yet' in msg and 'issue 4' in msg
+    # angular_contact is implemented; with zero clearance it has no contact angle.
+    msg = _error(_with('configuration', 'angular_contact'))
+    assert 'angular_contact' in msg and 'positive diametral clearance' in msg
     msg = _error(_with('configuration', 'sideways'))
     assert "'sideways'" in msg and 'radial' in msg and 'angular_contact' in msg
 

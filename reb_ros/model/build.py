@@ -77,6 +77,7 @@ class Model(NamedTuple):
     z: int
     d_pitch: float
     k_series: float        # eq. 2, for the static start (N/m^1.5)
+    alpha0: float = 0.0    # free contact angle (rad): 0 for radial, from eq. 2.10 otherwise
 
 
 def _annulus_inertia(m: float, r_in: float, r_out: float, width: float) -> tuple:
@@ -111,7 +112,7 @@ def build(spec: BearingSpec, defects: Sequence[Defect] = (), *, sensor: str = 'i
     no damping (for conservation checks). drive : ``speed`` (imposed inner-ring speed) or
     ``free``. inner_free : False holds the inner ring's translations and tilts.
     """
-    if spec.configuration != 'radial':
+    if spec.configuration not in ('radial', 'angular_contact'):
         raise ModelError(f'configuration={spec.configuration!r} is not implemented yet.')
     re_, ir, orr, mat = spec.rolling_element, spec.inner_ring, spec.outer_ring, spec.material
     z, d = re_.count, re_.diameter
@@ -134,6 +135,16 @@ def build(spec: BearingSpec, defects: Sequence[Defect] = (), *, sensor: str = 'i
     par[L.P_RGO] = orr.groove_radius
     par[L.P_RCI] = 0.5 * d_i + ir.groove_radius
     par[L.P_RCO] = 0.5 * d_o - orr.groove_radius
+    alpha0 = 0.0
+    if spec.configuration == 'angular_contact':
+        # The groove centres sit a distance A = r_i + r_o - D_w apart along the free contact
+        # angle (Harris & Kotzalas eq. 2.10): radially A cos(alpha_0) (from the diameters),
+        # axially A sin(alpha_0), inner centre towards +z so that the bearing carries an
+        # axial force along +z on the inner ring.
+        a_dist = ir.groove_radius + orr.groove_radius - d
+        alpha0 = math.acos(max(0.0, 1.0 - spec.clearance / (2.0 * a_dist)))
+        par[L.P_ZCI] = 0.5 * a_dist * math.sin(alpha0)
+        par[L.P_ZCO] = -0.5 * a_dist * math.sin(alpha0)
     par[L.P_KI] = c_in.k_n
     par[L.P_KO] = c_out.k_n
     par[L.P_KP] = c_pocket.k_n
@@ -212,4 +223,5 @@ def build(spec: BearingSpec, defects: Sequence[Defect] = (), *, sensor: str = 'i
     rows = [dfc.row(z) for dfc in defects] or [[-1.0, 0.0, 0.0, 1.0, 0.0]]
     dmg = np.asarray(rows, dtype=float)
     return Model(par=par, mass=mass, inertia=inertia, kh=kh, ch=ch, dmg=dmg, z=z,
-                 d_pitch=d_pitch, k_series=hertz.series_stiffness(c_in.k_n, c_out.k_n))
+                 d_pitch=d_pitch, k_series=hertz.series_stiffness(c_in.k_n, c_out.k_n),
+                 alpha0=alpha0)

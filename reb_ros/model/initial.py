@@ -111,7 +111,7 @@ def initial_state(model: Model, force: np.ndarray, omega: float,
     y[oi + L.S_W + 2] = omega
     oo = L.B_OUT * L.NB
     y[oo + L.S_R:oo + L.S_R + 3] = u_outer
-    gamma = d / model.d_pitch
+    gamma = d * math.cos(model.alpha0) / model.d_pitch
     omega_cage = 0.5 * omega * (1.0 - gamma)
     oc = L.B_CAGE * L.NB
     half = 0.5 * load_azimuth
@@ -121,7 +121,7 @@ def initial_state(model: Model, force: np.ndarray, omega: float,
     if par[L.P_GUIDE] == L.B_OUT:
         y[oc + L.S_R:oc + L.S_R + 3] = u_outer
     # Ball spin about an axis parallel to z: rolling on both races without slip.
-    d_inner_contact = model.d_pitch - d
+    d_inner_contact = model.d_pitch - d * math.cos(model.alpha0)
     omega_ball = omega_cage - (omega - omega_cage) * d_inner_contact / d
     for j in range(z):
         ob = (L.B_BALL0 + j) * L.NB

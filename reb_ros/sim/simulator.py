@@ -198,8 +198,8 @@ class Simulator:
         rpar[RP_KS] = m.k_series
         oc = L.B_CAGE * L.NB
         rpar[RP_PSI0] = 2.0 * math.atan2(y_full[oc + L.S_Q + 3], y_full[oc + L.S_Q])
-        rpar[RP_GAMMA] = m.par[L.P_D] / m.d_pitch
-        rpar[RP_DIC] = m.d_pitch - m.par[L.P_D]
+        rpar[RP_GAMMA] = m.par[L.P_D] * math.cos(m.alpha0) / m.d_pitch
+        rpar[RP_DIC] = m.d_pitch - m.par[L.P_D] * math.cos(m.alpha0)
         rpar[RP_MI] = m.mass[L.B_IN]
         rpar[RP_MO] = m.mass[L.B_OUT]
         y = np.zeros(N_RED)

@@ -30,8 +30,8 @@ __all__ = ['load_spec', 'load_spec_text', 'spec_to_dict', 'dump_spec', 'bundled_
 
 KINDS = ('ball',)
 ROLLER_KINDS = ('cylindrical', 'needle', 'tapered', 'spherical')
-CONFIGURATIONS = ('radial',)
-PLANNED_CONFIGURATIONS = ('angular_contact', 'four_point', 'thrust')
+CONFIGURATIONS = ('radial', 'angular_contact')
+PLANNED_CONFIGURATIONS = ('four_point', 'thrust')
 GUIDANCES = ('inner', 'outer')
 HOUSING_KINDS = ('rigid', 'flexible')
 METHODS = ('rk4',)
@@ -394,6 +394,36 @@ def _choice(key: str, value: str, allowed: tuple[str, ...]) -> None:
         raise SpecError(msg)
 
 
+def _check_contact_angle(spec: BearingSpec) -> None:
+    """An angular-contact bearing's contact angle comes from its clearance (eq. 2.10)."""
+    alpha = spec.contact_angle
+    if spec.configuration != 'angular_contact':
+        if alpha is not None:
+            msg = (f'contact_angle = {_show(alpha)} is only used with configuration: '
+                   f'angular_contact (configuration = {spec.configuration!r}).')
+            raise SpecError(msg)
+        return
+    d_ball = spec.rolling_element.diameter
+    a_dist = spec.inner_ring.groove_radius + spec.outer_ring.groove_radius - d_ball
+    if spec.clearance <= CLEARANCE_TOL:
+        msg = (f'configuration = angular_contact needs a positive diametral clearance (the '
+               f'axial offset of the groove centres follows from it), got {spec.clearance:.6g} m.')
+        raise SpecError(msg)
+    free = math.acos(max(0.0, 1.0 - spec.clearance / (2.0 * a_dist)))
+    if alpha is not None:
+        if not 0.0 < alpha < 0.5 * math.pi:
+            msg = f'contact_angle = {_show(alpha)} rad must lie in (0, pi/2).'
+            raise SpecError(msg)
+        if abs(alpha - free) > math.radians(0.5):
+            d_o = (spec.inner_ring.raceway_diameter + 2.0 * d_ball
+                   + 2.0 * a_dist * (1.0 - math.cos(alpha)))
+            msg = (f'contact_angle = {_show(alpha)} rad ({math.degrees(alpha):.2f} deg) '
+                   f'disagrees with the free contact angle of the geometry, '
+                   f'{math.degrees(free):.2f} deg (Harris & Kotzalas eq. 2.10); '
+                   f'outer_ring.raceway_diameter = {d_o:.6g} m would give it.')
+            raise SpecError(msg)
+
+
 def _validate(spec: BearingSpec) -> BearingSpec:  # noqa: C901 - a flat list of checks
     if not spec.name.strip():
         raise SpecError("name = '' must not be empty.")
@@ -509,6 +539,7 @@ def _validate(spec: BearingSpec) -> BearingSpec:  # noqa: C901 - a flat list of 
                        f'flexible or remove housing.{fld}.')
                 raise SpecError(msg)
 
+    _check_contact_angle(spec)
     _choice('solver.method', spec.solver.method, METHODS)
     _positive('solver.time_step', spec.solver.time_step)
     _positive('solver.reduced_time_step', spec.solver.reduced_time_step)

@@ -147,6 +147,9 @@ class BearingSpec:
     gravity: bool = True               # gravity along -y
     allow_interference: bool = False   # permit negative diametral clearance (preload)
     source: str = ''                   # where the numbers come from
+    # Nominal contact angle (rad) of an angular-contact bearing. Optional: the geometry fixes
+    # the free contact angle (Harris & Kotzalas eq. 2.10); if given it must agree with it.
+    contact_angle: Optional[float] = None
 
     @property
     def clearance(self) -> float:

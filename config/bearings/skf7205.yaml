@@ -1,0 +1,30 @@
+# Single-row angular contact ball bearing of the 7205 size with a 40 deg contact angle
+# (the "B" / "BE" design). SI units.
+name: SKF 7205 BE
+source: >-
+  SKF catalogue 7205 BECBP: bore 25 mm, outside diameter 52 mm, width 15 mm, contact angle
+  40 deg. Not published by SKF and ASSUMED here: 13 balls of 7.938 mm (5/16 in) on the mean
+  diameter (25 + 52) / 2 = 38.5 mm; groove conformities 0.52 (inner) and 0.53 (outer)
+  (Harris & Kotzalas, ch. 2). The raceway diameters follow from these so that the free
+  contact angle is 40 deg: diametral clearance P_d = 2 (r_i + r_o - D_w)(1 - cos 40 deg)
+  (Harris & Kotzalas eq. 2.10).
+configuration: angular_contact
+contact_angle: 0.6981317         # 40 deg (rad)
+rolling_element:
+  kind: ball
+  count: 13
+  diameter: 7.938e-3
+inner_ring:
+  raceway_diameter: 30.46914e-3  # groove bottom, radial plane of the curvature centre (m)
+  groove_radius: 4.12776e-3      # 0.52 D_w
+  rim_diameter: 25.0e-3          # bore
+  width: 15.0e-3
+outer_ring:
+  raceway_diameter: 46.53086e-3
+  groove_radius: 4.20714e-3      # 0.53 D_w
+  rim_diameter: 52.0e-3          # outside diameter
+  width: 15.0e-3
+material:                        # AISI 52100 bearing steel
+  elastic_modulus: 208.0e+9
+  poisson_ratio: 0.3
+  density: 7810.0
