@@ -199,13 +199,16 @@ def test_packing_balls_must_not_overlap():
 
 
 def test_configuration_values():
-    for planned in ('four_point', 'thrust'):
+    for planned in ('four_point',):
         msg = _error(_with('configuration', planned))
         assert f"configuration = '{planned}'" in msg
         assert 'not implemented yet' in msg and 'issue 4' in msg
     # angular_contact is implemented; with zero clearance it has no contact angle.
     msg = _error(_with('configuration', 'angular_contact'))
     assert 'angular_contact' in msg and 'positive diametral clearance' in msg
+    # thrust washers need equal raceway (pitch) diameters.
+    msg = _error(_with('configuration', 'thrust'))
+    assert 'configuration = thrust' in msg and 'must equal outer_ring.raceway_diameter' in msg
     msg = _error(_with('configuration', 'sideways'))
     assert "'sideways'" in msg and 'radial' in msg and 'angular_contact' in msg
 
@@ -332,7 +335,8 @@ def test_bundled_specs_load_and_round_trip():
         spec = load_spec(name)
         assert spec.source.strip(), f'{name} must say where its numbers come from'
         assert load_spec_text(dump_spec(spec)) == spec
-        assert spec.clearance >= -1e-12
+        if spec.configuration != 'thrust':  # washers: no diametral clearance
+            assert spec.clearance >= -1e-12
 
 
 def test_er16k_is_table_4_of_the_paper():

@@ -112,15 +112,20 @@ def build(spec: BearingSpec, defects: Sequence[Defect] = (), *, sensor: str = 'i
     no damping (for conservation checks). drive : ``speed`` (imposed inner-ring speed) or
     ``free``. inner_free : False holds the inner ring's translations and tilts.
     """
-    if spec.configuration not in ('radial', 'angular_contact'):
+    if spec.configuration not in ('radial', 'angular_contact', 'thrust'):
         raise ModelError(f'configuration={spec.configuration!r} is not implemented yet.')
     re_, ir, orr, mat = spec.rolling_element, spec.inner_ring, spec.outer_ring, spec.material
     z, d = re_.count, re_.diameter
     e_steel = hertz.effective_modulus(mat.elastic_modulus, mat.poisson_ratio,
                                       mat.elastic_modulus, mat.poisson_ratio)
     d_i, d_o = ir.raceway_diameter, orr.raceway_diameter
-    c_in = hertz.point_contact(2 / d, 2 / d, 2 / d_i, -1 / ir.groove_radius, e_steel)
-    c_out = hertz.point_contact(2 / d, 2 / d, -2 / d_o, -1 / orr.groove_radius, e_steel)
+    thrust = spec.configuration == 'thrust'
+    # Race curvature in the rolling direction: the ring's circumference (radial bearings),
+    # none for a thrust washer (its groove runs round the axis in a plane).
+    c_in = hertz.point_contact(2 / d, 2 / d, 0.0 if thrust else 2 / d_i,
+                               -1 / ir.groove_radius, e_steel)
+    c_out = hertz.point_contact(2 / d, 2 / d, 0.0 if thrust else -2 / d_o,
+                                -1 / orr.groove_radius, e_steel)
     cage = spec.cage
     r_pocket = 0.5 * (d + cage.pocket_clearance)
     e_cage = hertz.effective_modulus(mat.elastic_modulus, mat.poisson_ratio,
@@ -145,6 +150,14 @@ def build(spec: BearingSpec, defects: Sequence[Defect] = (), *, sensor: str = 'i
         alpha0 = math.acos(max(0.0, 1.0 - spec.clearance / (2.0 * a_dist)))
         par[L.P_ZCI] = 0.5 * a_dist * math.sin(alpha0)
         par[L.P_ZCO] = -0.5 * a_dist * math.sin(alpha0)
+    if thrust:
+        # Washers: both groove-centre circles on the pitch circle, the shaft washer's below
+        # the balls (it carries an axial force along +z), the housing washer's above.
+        alpha0 = 0.5 * math.pi
+        par[L.P_RCI] = 0.5 * d_i
+        par[L.P_RCO] = 0.5 * d_o
+        par[L.P_ZCI] = ir.groove_radius - 0.5 * d
+        par[L.P_ZCO] = -(orr.groove_radius - 0.5 * d)
     par[L.P_KI] = c_in.k_n
     par[L.P_KO] = c_out.k_n
     par[L.P_KP] = c_pocket.k_n

@@ -120,16 +120,22 @@ def initial_state(model: Model, force: np.ndarray, omega: float,
     y[oc + L.S_W + 2] = omega_cage
     if par[L.P_GUIDE] == L.B_OUT:
         y[oc + L.S_R:oc + L.S_R + 3] = u_outer
-    # Ball spin about an axis parallel to z: rolling on both races without slip.
-    d_inner_contact = model.d_pitch - d * math.cos(model.alpha0)
-    omega_ball = omega_cage - (omega - omega_cage) * d_inner_contact / d
+    # Ball spin: rolling on both races without slip about the axis normal to the contact
+    # line, (-sin a e_rho + cos a e_z), plus the orbital rotation omega_cage e_z (for a = 0 an
+    # axis parallel to z, for a thrust bearing a radial one).
+    alpha = model.alpha0
+    d_inner_contact = model.d_pitch - d * math.cos(alpha)
+    omega_roll = -(omega - omega_cage) * d_inner_contact / d
     for j in range(z):
         ob = (L.B_BALL0 + j) * L.NB
         p = balls[j]
         y[ob + L.S_R:ob + L.S_R + 3] = p
         y[ob + L.S_V] = -omega_cage * p[1]
         y[ob + L.S_V + 1] = omega_cage * p[0]
-        y[ob + L.S_W + 2] = omega_ball
+        e_rho = p[:2] / math.hypot(p[0], p[1])
+        y[ob + L.S_W] = -omega_roll * math.sin(alpha) * e_rho[0]
+        y[ob + L.S_W + 1] = -omega_roll * math.sin(alpha) * e_rho[1]
+        y[ob + L.S_W + 2] = omega_cage + omega_roll * math.cos(alpha)
     if static and np.any(total):
         y = refine_static(model, y, force)
     return y

@@ -83,6 +83,8 @@ def free_contact_angle(spec: BearingSpec) -> float:
         alpha_0 (rad), in [0, pi/2); 0 for zero (below 1e-12 m) or negative clearance.
 
     """
+    if spec.configuration == 'thrust':
+        return 0.5 * math.pi                      # washers load the balls axially
     d_ball = spec.rolling_element.diameter
     clearance = spec.clearance
     if clearance <= CLEARANCE_TOL:

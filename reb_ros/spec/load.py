@@ -30,8 +30,8 @@ __all__ = ['load_spec', 'load_spec_text', 'spec_to_dict', 'dump_spec', 'bundled_
 
 KINDS = ('ball',)
 ROLLER_KINDS = ('cylindrical', 'needle', 'tapered', 'spherical')
-CONFIGURATIONS = ('radial', 'angular_contact')
-PLANNED_CONFIGURATIONS = ('four_point', 'thrust')
+CONFIGURATIONS = ('radial', 'angular_contact', 'thrust')
+PLANNED_CONFIGURATIONS = ('four_point',)
 GUIDANCES = ('inner', 'outer')
 HOUSING_KINDS = ('rigid', 'flexible')
 METHODS = ('rk4',)
@@ -469,7 +469,15 @@ def _validate(spec: BearingSpec) -> BearingSpec:  # noqa: C901 - a flat list of 
         raise SpecError(msg)
 
     clearance = spec.clearance
-    if clearance < -CLEARANCE_TOL and not spec.allow_interference:
+    if spec.configuration == 'thrust':
+        # Thrust washers: both raceway diameters are the groove pitch diameter.
+        if abs(inner.raceway_diameter - outer.raceway_diameter) > 1e-9:
+            msg = (f'configuration = thrust: inner_ring.raceway_diameter = '
+                   f'{inner.raceway_diameter!r} must equal outer_ring.raceway_diameter = '
+                   f'{outer.raceway_diameter!r} (both are the diameter of the groove-bottom '
+                   f'circle of a washer, the pitch diameter).')
+            raise SpecError(msg)
+    elif clearance < -CLEARANCE_TOL and not spec.allow_interference:
         msg = (f'outer_ring.raceway_diameter = {outer.raceway_diameter!r} with '
                f'inner_ring.raceway_diameter = {inner.raceway_diameter!r} and '
                f'rolling_element.diameter = {d_ball!r} gives a negative diametral clearance '
@@ -478,7 +486,7 @@ def _validate(spec: BearingSpec) -> BearingSpec:  # noqa: C901 - a flat list of 
         raise SpecError(msg)
     # Harris & Kotzalas eq. 2.10: cos(alpha_0) = 1 - P_d / (2 B D) must stay above 0.
     two_bd = 2.0 * (inner.groove_radius + outer.groove_radius - d_ball)
-    if clearance >= two_bd:
+    if spec.configuration != 'thrust' and clearance >= two_bd:
         msg = (f'outer_ring.raceway_diameter = {outer.raceway_diameter!r} gives a diametral '
                f'clearance {clearance:.6g} m not below 2 (r_i + r_o - D_w) = {two_bd:.6g} m: '
                f'the free contact angle would reach 90 degrees.')
