@@ -24,7 +24,7 @@ from .layout import (
     O_TAU, O_TILT, P_CEFAC, P_D, P_G, P_NDMG, P_OFIX, P_RCI, P_RCO, P_RGI, P_RGO, P_SENSOR,
     P_VIMP, P_Z, P_ZCI, P_ZCO, SITE_BALL, SITE_INNER, SITE_OUTER,
 )
-from .rhs import interp_pl, spall_profile, wrap_angle
+from .rhs import interp_pl, ring_damage, spall_profile, wrap_angle
 
 N_RED = 15
 R_IN = 0
@@ -44,16 +44,6 @@ N_RP = 6
 
 
 @jit
-def _race_damage(dmg, ndmg, site, theta):
-    h = 0.0
-    for k in range(ndmg):
-        if int(dmg[k, DM_SITE]) == site:
-            h += spall_profile(wrap_angle(theta - dmg[k, DM_POS]), dmg[k, DM_HALF],
-                               dmg[k, DM_DEPTH])
-    return h
-
-
-@jit
 def _ball_damage(dmg, ndmg, j, theta):
     h = 0.0
     for k in range(ndmg):
@@ -66,7 +56,7 @@ def _ball_damage(dmg, ndmg, j, theta):
 @jit
 def rhs_reduced(t, y, dy, par, rpar, kh, ch, dmg, sp_t, sp_v, ld_t, ld_v, loads):
     """
-    Derivative of the reduced state; ``loads`` (z,) receives the ball loads (N).
+    Return the derivative of the reduced state; ``loads`` (z,) receives the ball loads (N).
 
     Ball j sits at azimuth psi_j = theta_cage + psi_0 + 2 pi j / z between its inner and
     outer groove centres; its load is k_s delta^1.5 (1 + f delta_dot / v_floor) with delta the
@@ -101,8 +91,8 @@ def rhs_reduced(t, y, dy, par, rpar, kh, ch, dmg, sp_t, sp_v, ld_t, ld_v, loads)
         ux, uy, uz = sx / dist, sy / dist, sz / dist
         delta = dist - free
         if ndmg > 0:
-            delta -= _race_damage(dmg, ndmg, SITE_INNER, psi - th_i)
-            delta -= _race_damage(dmg, ndmg, SITE_OUTER, psi)
+            delta -= ring_damage(dmg, ndmg, SITE_INNER, psi - th_i)
+            delta -= ring_damage(dmg, ndmg, SITE_OUTER, psi)
             delta -= _ball_damage(dmg, ndmg, j, psi - phi)
             delta -= _ball_damage(dmg, ndmg, j, psi + math.pi - phi)
         q = 0.0
