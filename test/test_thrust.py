@@ -50,3 +50,14 @@ def test_cage_follows_the_thrust_kinematics(run):
     expected = 2 * math.pi * fault_frequencies(spec, OMEGA).ftf_hz
     assert cage.mean() == pytest.approx(expected, rel=0.01)
     assert cage.mean() < expected * 1.002
+
+
+def test_reb_simulate_loads_a_thrust_bearing_axially_by_default(tmp_path):
+    from reb_ros.cli import main
+    from reb_ros.io import read_bag
+
+    out = tmp_path / 'bag'
+    assert main(['simulate', 'skf51105', '--duration', '0.02', '--out', str(out),
+                 '--quiet']) == 0
+    loads = read_bag(out).load_inner[-1]
+    assert loads == pytest.approx(np.full(14, 1600.0 / 14), rel=0.01)

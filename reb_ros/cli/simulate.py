@@ -32,10 +32,12 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help='simulated time (s)')
     parser.add_argument('--speed-rpm', type=float, default=200.0,
                         help='inner-ring speed (rpm, default 200); 0 is the static case')
-    parser.add_argument('--radial-load', type=float, default=1600.0,
-                        help='radial force on the inner ring along -y (N, default 1600)')
-    parser.add_argument('--axial-load', type=float, default=0.0,
-                        help='axial force on the inner ring along +z (N, default 0)')
+    parser.add_argument('--radial-load', type=float, default=None,
+                        help='radial force on the inner ring along -y (N; default 1600, 0 for '
+                             'a thrust bearing)')
+    parser.add_argument('--axial-load', type=float, default=None,
+                        help='axial force on the inner ring along +z (N; default 0, 1600 for '
+                             'a thrust bearing)')
     parser.add_argument('--speed-profile', metavar='CSV',
                         help='piecewise-linear speed: rows "t_s,speed_rpm" (overrides '
                              '--speed-rpm)')
@@ -137,6 +139,11 @@ def run_config(args: argparse.Namespace) -> RunConfig:
     _check_number('--duration', args.duration, allow_zero=False)
     _check_number('--speed-rpm', args.speed_rpm)
     _check_number('--sample-rate-hz', args.sample_rate_hz, allow_zero=False)
+    thrust = getattr(args, 'configuration', 'radial') == 'thrust'
+    if args.radial_load is None:
+        args.radial_load = 0.0 if thrust else 1600.0
+    if args.axial_load is None:
+        args.axial_load = 1600.0 if thrust else 0.0
     for name, value in (('--radial-load', args.radial_load), ('--axial-load', args.axial_load)):
         if not math.isfinite(value):
             raise ModelError(f'{name}={value!r} is not a finite number.')
@@ -195,6 +202,7 @@ def run(args: argparse.Namespace) -> int:
 
     spec = load_spec(args.bearing)
     args.z = spec.rolling_element.count
+    args.configuration = spec.configuration
     config = run_config(args)
     out = Path(args.out)
     sim = Simulator(spec, config)
