@@ -213,10 +213,43 @@ def test_configuration_values():
     assert "'sideways'" in msg and 'radial' in msg and 'angular_contact' in msg
 
 
+def _roller(kind, **fields):
+    data = copy.deepcopy(BASE)
+    data['rolling_element'] = {'kind': kind, 'count': 11, 'diameter': 10e-3, **fields}
+    data['inner_ring'] = {'raceway_diameter': 34e-3}
+    data['outer_ring'] = {'raceway_diameter': 54e-3}
+    return data
+
+
+@pytest.mark.parametrize('kind, fields, rule', [
+    ('needle', {'length': 30e-3}, 'longer than 4 D_w'),
+    ('cylindrical', {'length': 50e-3}, 'is a needle roller'),
+    ('tapered', {'length': 10e-3}, 'cone_angle > 0'),
+    ('cylindrical', {'length': 10e-3, 'cone_angle': 0.1}, 'cone_angle = 0'),
+    ('spherical', {'length': 10e-3}, 'finite profile_radius'),
+    ('cylindrical', {'length': 10e-3, 'profile_radius': 0.05}, 'straight profile'),
+    ('cylindrical', {}, 'rolling_element.length is missing'),
+])
+def test_roller_shapes_follow_table_2(kind, fields, rule):
+    with pytest.raises(SpecError) as info:
+        _load(_roller(kind, **fields))
+    assert rule in str(info.value)
+
+
+def test_valid_rollers_and_ball_only_keys():
+    for kind, fields in (('cylindrical', {'length': 10e-3}), ('needle', {'length': 45e-3}),
+                         ('tapered', {'length': 10e-3, 'cone_angle': 0.05}),
+                         ('spherical', {'length': 10e-3, 'profile_radius': 0.04})):
+        assert _load(_roller(kind, **fields)).rolling_element.kind == kind
+    grooved = _roller('cylindrical', length=10e-3)
+    grooved['inner_ring']['groove_radius'] = 5e-3
+    with pytest.raises(SpecError, match='not used for cylindrical rollers'):
+        _load(grooved)
+    msg = _error(_with('rolling_element.length', 5e-3))
+    assert 'rolling_element.length' in msg and 'for rollers' in msg
+
+
 def test_rolling_element_kinds():
-    msg = _error(_with('rolling_element.kind', 'cylindrical'))
-    assert 'rolling_element.kind' in msg and "'cylindrical'" in msg
-    assert 'roller kinds are not implemented yet' in msg
     msg = _error(_with('rolling_element.kind', 'cube'))
     assert 'rolling_element.kind' in msg and "'cube'" in msg and 'ball' in msg
 

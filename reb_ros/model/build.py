@@ -112,6 +112,10 @@ def build(spec: BearingSpec, defects: Sequence[Defect] = (), *, sensor: str = 'i
     no damping (for conservation checks). drive : ``speed`` (imposed inner-ring speed) or
     ``free``. inner_free : False holds the inner ring's translations and tilts.
     """
+    if spec.rolling_element.kind != 'ball':
+        raise ModelError(f'rolling_element.kind={spec.rolling_element.kind!r}: the multi-body '
+                         'model has no roller contacts yet (issue 4); `reb frequencies` works '
+                         'for this spec, `reb simulate` and the node do not.')
     if spec.configuration not in ('radial', 'angular_contact', 'thrust'):
         raise ModelError(f'configuration={spec.configuration!r} is not implemented yet.')
     re_, ir, orr, mat = spec.rolling_element, spec.inner_ring, spec.outer_ring, spec.material

@@ -85,6 +85,11 @@ def free_contact_angle(spec: BearingSpec) -> float:
     """
     if spec.configuration == 'thrust':
         return 0.5 * math.pi                      # washers load the balls axially
+    if spec.rolling_element.kind != 'ball':
+        # Rollers: line contact at the raceway's own angle. For tapered rollers the roller's
+        # cone angle stands in for the contact angle (an approximation: the cup angle is not
+        # in the spec yet).
+        return spec.rolling_element.cone_angle
     d_ball = spec.rolling_element.diameter
     clearance = spec.clearance
     if clearance <= CLEARANCE_TOL:

@@ -28,8 +28,8 @@ from reb_ros.spec.schema import BearingSpec
 
 __all__ = ['load_spec', 'load_spec_text', 'spec_to_dict', 'dump_spec', 'bundled_names']
 
-KINDS = ('ball',)
 ROLLER_KINDS = ('cylindrical', 'needle', 'tapered', 'spherical')
+KINDS = ('ball',) + ROLLER_KINDS
 CONFIGURATIONS = ('radial', 'angular_contact', 'thrust')
 PLANNED_CONFIGURATIONS = ('four_point',)
 GUIDANCES = ('inner', 'outer')
@@ -394,6 +394,49 @@ def _choice(key: str, value: str, allowed: tuple[str, ...]) -> None:
         raise SpecError(msg)
 
 
+def _check_roller_shape(re_: typing.Any) -> None:
+    """Paper Table 2: which cone angle, profile radius and length each kind allows."""
+    kind = re_.kind
+    if not math.isfinite(re_.cone_angle):
+        raise SpecError(f'rolling_element.cone_angle = {_show(re_.cone_angle)} must be finite.')
+    if kind == 'ball':
+        for key, value, unset in (('length', re_.length, None),
+                                  ('profile_radius', re_.profile_radius, None),
+                                  ('cone_angle', re_.cone_angle, 0.0)):
+            if value != unset:
+                msg = (f'rolling_element.{key} = {_show(value)} is for rollers; a ball has '
+                       f'only a diameter.')
+                raise SpecError(msg)
+        return
+    if re_.length is None:
+        msg = f'rolling_element.length is missing: {kind} rollers need their length L_w (m).'
+        raise SpecError(msg)
+    _positive('rolling_element.length', re_.length)
+    _positive('rolling_element.profile_radius', re_.profile_radius)
+    rule = None
+    slender = re_.length > 4.0 * re_.diameter
+    if kind == 'needle' and not slender:
+        rule = 'a needle roller is longer than 4 D_w (Table 2)'
+    elif kind == 'cylindrical' and slender:
+        rule = 'a cylindrical roller longer than 4 D_w is a needle roller (Table 2)'
+    elif kind == 'tapered' and not re_.cone_angle > 0.0:
+        rule = 'a tapered roller has cone_angle > 0 (Table 2)'
+    elif kind != 'tapered' and re_.cone_angle != 0.0:
+        rule = f'a {kind} roller has cone_angle = 0 (Table 2)'
+    elif kind == 'spherical' and re_.profile_radius is None:
+        rule = 'a spherical roller has a finite profile_radius R > 0 (Table 2)'
+    elif kind != 'spherical' and re_.profile_radius is not None:
+        rule = f'a {kind} roller has a straight profile (R infinite: omit profile_radius, Table 2)'
+    if rule is not None:
+        msg = (f'rolling_element.kind = {kind!r} with length = {_show(re_.length)}, '
+               f'cone_angle = {_show(re_.cone_angle)}, profile_radius = '
+               f'{_show(re_.profile_radius)} breaks the rule: {rule}.')
+        raise SpecError(msg)
+    if kind == 'tapered' and not re_.cone_angle < 0.25 * math.pi:
+        msg = f'rolling_element.cone_angle = {_show(re_.cone_angle)} rad must be below pi/4.'
+        raise SpecError(msg)
+
+
 def _check_contact_angle(spec: BearingSpec) -> None:
     """An angular-contact bearing's contact angle comes from its clearance (eq. 2.10)."""
     alpha = spec.contact_angle
@@ -428,11 +471,8 @@ def _validate(spec: BearingSpec) -> BearingSpec:  # noqa: C901 - a flat list of 
     if not spec.name.strip():
         raise SpecError("name = '' must not be empty.")
     re_ = spec.rolling_element
-    if re_.kind in ROLLER_KINDS:
-        msg = (f'rolling_element.kind = {re_.kind!r}: roller kinds are not implemented yet; '
-               f'allowed values: {", ".join(KINDS)}.')
-        raise SpecError(msg)
     _choice('rolling_element.kind', re_.kind, KINDS)
+    _check_roller_shape(re_)
     if spec.configuration in PLANNED_CONFIGURATIONS:
         msg = (f'configuration = {spec.configuration!r} is not implemented yet '
                f'({", ".join(PLANNED_CONFIGURATIONS)} are planned in issue 4); allowed values: '
@@ -453,6 +493,16 @@ def _validate(spec: BearingSpec) -> BearingSpec:  # noqa: C901 - a flat list of 
         ring = getattr(spec, ring_name)
         for fld in ('raceway_diameter', 'groove_radius', 'width', 'rim_diameter', 'mass'):
             _positive(f'{ring_name}.{fld}', getattr(ring, fld))
+        if re_.kind != 'ball':
+            if ring.groove_radius is not None:
+                msg = (f'{ring_name}.groove_radius = {_show(ring.groove_radius)} is not used '
+                       f'for {re_.kind} rollers (their raceways are not grooved); remove it.')
+                raise SpecError(msg)
+            continue
+        if ring.groove_radius is None:
+            msg = (f'{ring_name}.groove_radius is missing: a ball bearing needs the raceway '
+                   f'curvature radius (larger than the ball radius).')
+            raise SpecError(msg)
         if not ring.groove_radius > 0.5 * d_ball:
             msg = (f'{ring_name}.groove_radius = {_show(ring.groove_radius)} must be larger '
                    f'than the ball radius rolling_element.diameter / 2 = {0.5 * d_ball!r}.')
@@ -485,8 +535,9 @@ def _validate(spec: BearingSpec) -> BearingSpec:  # noqa: C901 - a flat list of 
                f'preloaded bearing.')
         raise SpecError(msg)
     # Harris & Kotzalas eq. 2.10: cos(alpha_0) = 1 - P_d / (2 B D) must stay above 0.
-    two_bd = 2.0 * (inner.groove_radius + outer.groove_radius - d_ball)
-    if spec.configuration != 'thrust' and clearance >= two_bd:
+    is_ball = re_.kind == 'ball'
+    two_bd = 2.0 * (inner.groove_radius + outer.groove_radius - d_ball) if is_ball else 0.0
+    if is_ball and spec.configuration != 'thrust' and clearance >= two_bd:
         msg = (f'outer_ring.raceway_diameter = {outer.raceway_diameter!r} gives a diametral '
                f'clearance {clearance:.6g} m not below 2 (r_i + r_o - D_w) = {two_bd:.6g} m: '
                f'the free contact angle would reach 90 degrees.')
@@ -547,7 +598,12 @@ def _validate(spec: BearingSpec) -> BearingSpec:  # noqa: C901 - a flat list of 
                        f'flexible or remove housing.{fld}.')
                 raise SpecError(msg)
 
-    _check_contact_angle(spec)
+    if re_.kind != 'ball' and spec.configuration != 'radial':
+        msg = (f'configuration = {spec.configuration!r} with rolling_element.kind = '
+               f'{re_.kind!r}: only radial roller bearings are described so far.')
+        raise SpecError(msg)
+    if is_ball:
+        _check_contact_angle(spec)
     _choice('solver.method', spec.solver.method, METHODS)
     _positive('solver.time_step', spec.solver.time_step)
     _positive('solver.reduced_time_step', spec.solver.reduced_time_step)

@@ -25,12 +25,20 @@ from typing import Optional
 
 @dataclass(frozen=True)
 class RollingElement:
-    """Rolling elements. Issue 2 covers ``kind: ball`` only."""
+    """
+    Rolling elements: a ball, or the general roller of the paper's Fig. 2b / Table 2.
 
-    kind: str                      # ball (cylindrical|needle|tapered|spherical: later)
+    The multi-body model simulates balls; rollers are validated and have kinematics
+    (``reb frequencies``) but no contact model yet.
+    """
+
+    kind: str                      # ball | cylindrical | needle | tapered | spherical
     count: int                     # z
-    diameter: float                # D_w (m)
-    mass: Optional[float] = None   # default: rho * pi * D_w^3 / 6
+    diameter: float                # D_w (m): ball diameter, or the roller's mean diameter
+    mass: Optional[float] = None   # default: rho * pi * D_w^3 / 6 (ball)
+    length: Optional[float] = None          # L_w (m), rollers only
+    cone_angle: float = 0.0                 # alpha of Table 2 (rad): > 0 for tapered rollers
+    profile_radius: Optional[float] = None  # R of Table 2 (m): None is a straight profile
 
 
 @dataclass(frozen=True)
@@ -38,7 +46,9 @@ class Ring:
     """A ring with a circular-arc groove."""
 
     raceway_diameter: float        # groove-bottom diameter (m)
-    groove_radius: float           # raceway curvature radius r (m), must exceed D_w / 2
+    # Raceway curvature radius r (m), must exceed D_w / 2: required for balls, not used for
+    # rollers (cylindrical raceways).
+    groove_radius: Optional[float] = None
     width: Optional[float] = None  # axial width (m); default 1.25 * D_w
     # inner ring: bore (m), default raceway_diameter - 0.8 * D_w
     # outer ring: outside diameter (m), default raceway_diameter + 0.8 * D_w
