@@ -121,10 +121,9 @@ def test_bag_without_spec_still_analyses(monkeypatch, capsys):
 
 
 def test_real_spec_gives_the_er16k_frequencies(monkeypatch, capsys):
-    spec = pytest.importorskip('reb_ros.spec')
-    if not hasattr(spec, 'dump_spec') or not hasattr(spec, 'load_spec'):
-        pytest.skip('reb_ros.spec has no load_spec / dump_spec')
-    text = spec.dump_spec(spec.load_spec('er16k'))
+    from reb_ros.spec import dump_spec, load_spec
+
+    text = dump_spec(load_spec('er16k'))
     monkeypatch.setattr(verb, 'read_data',
                         lambda path: fake_bag(11.97, duration=4.0, spec_text=text))
     assert verb.run(parse(['bag_dir', '--json'])) == 0
@@ -142,10 +141,9 @@ def test_missing_bag_is_a_bag_error(tmp_path):
 
 
 def test_reb_main_reports_errors_as_one_line(tmp_path, capsys):
-    cli = pytest.importorskip('reb_ros.cli')
-    if not hasattr(cli, 'main'):
-        pytest.skip('reb_ros.cli has no main')
-    assert cli.main(['analyze', str(tmp_path / 'nope')]) == 1
+    from reb_ros.cli import main
+
+    assert main(['analyze', str(tmp_path / 'nope')]) == 1
     err = capsys.readouterr().err
     assert err.startswith('reb: error:') and 'nope' in err
 

@@ -401,13 +401,14 @@ def test_unwritable_path_raises_bag_error_naming_it(tmp_path):
         BagWriter(target, metadata={}, z=Z)
 
 
+@pytest.mark.skipif(os.geteuid() == 0,
+                    reason='as root a read-only directory is writable anyway; '
+                           'test_unwritable_path_raises_bag_error_naming_it covers root')
 def test_read_only_directory_raises_bag_error(tmp_path):
     ro = tmp_path / 'ro'
     ro.mkdir()
     ro.chmod(0o500)
     try:
-        if os.access(ro, os.W_OK):
-            pytest.skip('running as root: a read-only directory is writable anyway')
         with pytest.raises(BagError, match=str(ro / 'bag')):
             BagWriter(ro / 'bag', metadata={}, z=Z)
     finally:
