@@ -8,6 +8,9 @@ import reb_ros
 KERNEL_IMPORTS = {'math', 'numpy', 'numba', '__future__'}
 
 
+JIT_SETUP_IMPORTS = {'hashlib', 'os', 'pathlib'}
+
+
 def _within(name, package):
     return name == package or name.startswith(package + '.')
 
@@ -30,8 +33,11 @@ def violations(source, module, is_package=False):
                 bad.append(f'{module}: {name} (ROS outside reb_ros/node/)')
             if top in ('rosbags', 'mcap', 'mcap_ros2') and not _within(module, 'reb_ros.io'):
                 bad.append(f'{module}: {name} (bag library outside reb_ros/io/)')
+            # _jit.py configures numba (its cache directory is keyed on a hash of the kernel
+            # sources, so it reads files); the kernels themselves stay on math/numpy/numba.
+            setup_only = module == 'reb_ros.kernels._jit' and top in JIT_SETUP_IMPORTS
             if (_within(module, 'reb_ros.kernels') and top not in KERNEL_IMPORTS
-                    and not _within(name, 'reb_ros.kernels')):
+                    and not setup_only and not _within(name, 'reb_ros.kernels')):
                 bad.append(f'{module}: {name} (kernels/ imports only math, numpy, numba)')
     return bad
 
@@ -60,3 +66,5 @@ def test_checker_flags_forbidden_imports():
                           'from .hertz import f\nfrom reb_ros.kernels import rhs',
                           'reb_ros.kernels.steppers')
     assert not violations('from . import hertz', 'reb_ros.kernels', is_package=True)
+    assert not violations('import hashlib', 'reb_ros.kernels._jit')
+    assert violations('import hashlib', 'reb_ros.kernels.rhs')

@@ -158,9 +158,12 @@ def run_config(args: argparse.Namespace) -> RunConfig:
     else:
         load = constant([0.0, -args.radial_load, args.axial_load, 0.0, 0.0, 0.0], 6)
     defects = tuple(parse_damage(d) for d in args.damage)
+    z = getattr(args, 'z', None)
     for text, dfc in zip(args.damage, defects):
+        if z is None:
+            break
         try:
-            dfc.row(args.z)
+            dfc.row(z)
         except ModelError as exc:
             raise ModelError(f'--damage {text!r}: {exc}') from None
     return RunConfig(speed=speed, load=load, sample_rate=args.sample_rate_hz, defects=defects,

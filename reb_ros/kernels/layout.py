@@ -61,7 +61,19 @@ P_ZCI = 40         # axial position of the inner groove centre in the ring frame
 P_ZCO = 41
 P_NDMG = 42        # number of defects
 P_INFREE = 43      # 1: inner-ring translations and tilts free, 0: held
-N_PAR = 44
+# Contact windows (paper 3.2, Table 3): the contact angle beta of a race contact (from the
+# radial direction, positive towards +z, of the direction from the ball centre to the contact
+# point) must lie in [lo, hi]; outside it the ball rides the groove's shoulder edge. Stored as
+# sin(lo), sin(hi).
+P_WLI = 44
+P_WHI = 45
+P_WLO = 46
+P_WHO = 47
+P_REI = 48         # rounding radius of the inner / outer shoulder edge (m)
+P_REO = 49
+P_KEI = 50         # Hertz constant of the ball on the inner / outer shoulder edge
+P_KEO = 51
+N_PAR = 52
 
 # Defect table columns (one row per defect).
 DM_SITE = 0        # 0 outer race, 1 inner race, 2 ball

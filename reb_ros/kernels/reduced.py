@@ -157,6 +157,13 @@ def advance_reduced(y, t0, h, n_sub, n_samples, sample_dt, par, rpar, kh, ch, dm
             omega = rhs_reduced(t, y, k1, par, rpar, kh, ch, dmg, sp_t, sp_v, ld_t, ld_v,
                                 loads)
             if s == 0:
+                off = math.sqrt((y[R_IN] - y[R_OUT]) ** 2 + (y[R_IN + 1] - y[R_OUT + 1]) ** 2
+                                + (y[R_IN + 2] - y[R_OUT + 2]) ** 2)
+                if off > par[P_D]:
+                    info[0] = 3.0
+                    info[1] = t
+                    info[3] = row
+                    return 3
                 base = R_OUT if outer_sensor else R_IN
                 for k in range(3):
                     out[row, O_ACC + k] = k1[base + 3 + k]

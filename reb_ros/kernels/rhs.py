@@ -26,9 +26,11 @@ from ._jit import jit
 from .layout import (
     B_BALL0, B_CAGE, B_IN, B_OUT, DM_BALL, DM_DEPTH, DM_HALF, DM_POS, DM_SITE, NB, P_AI,
     P_AO, P_ALPHA, P_CA, P_CEFAC, P_CGD, P_CR, P_D, P_DRIVE, P_EEI, P_EEO, P_ETA0, P_FRIC,
-    P_G, P_GUIDE, P_HCI, P_HCO, P_INFREE, P_KA, P_KI, P_KO, P_KP, P_KR, P_MUC, P_MUMAX,
+    P_G, P_GUIDE, P_HCI, P_HCO, P_INFREE, P_KA, P_KEI, P_KEO, P_KI, P_KO, P_KP, P_KR, P_MUC,
+    P_MUMAX,
     P_NDMG, P_OFIX, P_PCLR, P_PFAC, P_PMI, P_PMO, P_RCI, P_RCO, P_RGI, P_RGO, P_TAUE,
-    P_UFLOOR, P_VIMP, P_VSLIP, P_Z, P_ZCI, P_ZCO, S_Q, S_R, S_V, S_W, SITE_BALL, SITE_INNER,
+    P_REI, P_REO, P_UFLOOR, P_VIMP, P_VSLIP, P_WHI, P_WHO, P_WLI, P_WLO, P_Z, P_ZCI, P_ZCO,
+    S_Q, S_R, S_V, S_W, SITE_BALL, SITE_INNER,
     SITE_OUTER,
 )
 
@@ -210,6 +212,26 @@ def rhs(t, y, dy, par, mass, inertia, kh, ch, dmg, sp_t, sp_v, ld_t, ld_v, vimp,
             r_psi = math.sqrt(d_rho * d_rho + d_z * d_z)
             delta = r_psi + r_ball - r_g                       # eq. 3
             nlx, nly, nlz = d_rho * erx / r_psi, d_rho * ery / r_psi, d_z / r_psi
+            # Contact window (paper 3.2, Table 3): outside [lo, hi] the groove is cut away and
+            # the ball meets the shoulder edge at the window limit, rounded to a torus of
+            # radius r_e tangent to the groove there (its centre r_g + r_e from the groove
+            # centre), so the deflection is continuous across the limit.
+            # The window is stored as sines: sin(beta) = nlz, no trigonometry per step.
+            if race == 0:
+                w_lo, w_hi = par[P_WLI], par[P_WHI]
+            else:
+                w_lo, w_hi = par[P_WLO], par[P_WHO]
+            if nlz < w_lo or nlz > w_hi:
+                s_lim = w_lo if nlz < w_lo else w_hi
+                c_lim = math.sqrt(max(0.0, 1.0 - s_lim * s_lim))
+                s_rho = 1.0 if d_rho >= 0.0 else -1.0
+                r_e = par[P_REI] if race == 0 else par[P_REO]
+                e_rho = rho - (r_c + (r_g + r_e) * c_lim * s_rho)
+                e_z = lz - (z_c + (r_g + r_e) * s_lim)
+                dist_e = math.sqrt(e_rho * e_rho + e_z * e_z)
+                k_n = par[P_KEI] if race == 0 else par[P_KEO]
+                delta = r_ball + r_e - dist_e
+                nlx, nly, nlz = -e_rho * erx / dist_e, -e_rho * ery / dist_e, -e_z / dist_e
             nx = rot[ring, 0, 0] * nlx + rot[ring, 0, 1] * nly + rot[ring, 0, 2] * nlz
             ny = rot[ring, 1, 0] * nlx + rot[ring, 1, 1] * nly + rot[ring, 1, 2] * nlz
             nz = rot[ring, 2, 0] * nlx + rot[ring, 2, 1] * nly + rot[ring, 2, 2] * nlz

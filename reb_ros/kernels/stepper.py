@@ -13,13 +13,22 @@ import math
 from ._jit import jit
 from .layout import (
     B_CAGE, B_IN, B_OUT, NB, O_ACC, O_ANG, O_CAGE, O_POS, O_QIN, O_SHAFT, O_TAU, O_TILT,
-    P_DRIVE, P_MAXPEN, P_SENSOR, P_VIMP, P_Z, S_Q, S_R, S_V, S_W,
+    P_D, P_DRIVE, P_MAXPEN, P_SENSOR, P_VIMP, P_Z, S_Q, S_R, S_V, S_W,
 )
 from .rhs import interp_pl, rhs
 
 STATUS_OK = 0
 STATUS_NONFINITE = 1
 STATUS_PENETRATION = 2
+STATUS_DETACHED = 3
+
+
+@jit
+def ring_offset(y):
+    """Distance (m) between the inner- and outer-ring centres."""
+    oi, oo = B_IN * NB + S_R, B_OUT * NB + S_R
+    return math.sqrt((y[oi] - y[oo]) ** 2 + (y[oi + 1] - y[oo + 1]) ** 2
+                     + (y[oi + 2] - y[oo + 2]) ** 2)
 
 
 @jit
@@ -96,7 +105,8 @@ def advance_rk4(y, t0, h, n_sub, n_samples, sample_dt, par, mass, inertia, kh, c
     Row k of ``out`` holds the outputs at t0 + k * sample_dt (before the k-th interval).
     ``info`` (out, 4): [status, time of failure (s), contact or state index, rows of ``out``
     that are valid]. Returns the
-    status: 0 ok, 1 non-finite state, 2 a deflection beyond ``P_MAXPEN``. On failure y holds
+    status: 0 ok, 1 non-finite state, 2 a deflection beyond ``P_MAXPEN``, 3 the rings came
+    apart (centres more than a ball diameter apart: the load cannot be carried). On failure y holds
     the last finite state and rows up to the failing one are valid.
     """
     z = int(par[P_Z])
@@ -114,6 +124,12 @@ def advance_rk4(y, t0, h, n_sub, n_samples, sample_dt, par, mass, inertia, kh, c
             rhs(t, y, k1, par, mass, inertia, kh, ch, dmg, sp_t, sp_v, ld_t, ld_v, vimp,
                 diag, rot, frc, mom, wg)
             if s == 0:
+                if ring_offset(y) > par[P_D]:
+                    info[0] = STATUS_DETACHED
+                    info[1] = t
+                    info[2] = -1
+                    info[3] = row
+                    return STATUS_DETACHED
                 bad = _max_penetration(diag, z, par[P_MAXPEN])
                 if bad >= 0:
                     info[0] = STATUS_PENETRATION

@@ -162,6 +162,23 @@ def build(spec: BearingSpec, defects: Sequence[Defect] = (), *, sensor: str = 'i
         par[L.P_RCO] = 0.5 * d_o
         par[L.P_ZCI] = ir.groove_radius - 0.5 * d
         par[L.P_ZCO] = -(orr.groove_radius - 0.5 * d)
+    # Contact windows (Table 3) and the shoulder edges beyond them.
+    half = 0.5 * math.pi
+    if spec.configuration == 'angular_contact':
+        win_in, win_out = (-half, 0.0), (0.0, half)
+    else:
+        win_in, win_out = (-half, half), (-half, half)
+    # Stored as sines of the limits (the kernel compares them with the normal's z component).
+    par[L.P_WLI] = math.sin(ir.window_min if ir.window_min is not None else win_in[0])
+    par[L.P_WHI] = math.sin(ir.window_max if ir.window_max is not None else win_in[1])
+    par[L.P_WLO] = math.sin(orr.window_min if orr.window_min is not None else win_out[0])
+    par[L.P_WHO] = math.sin(orr.window_max if orr.window_max is not None else win_out[1])
+    par[L.P_REI] = ir.shoulder_edge_radius
+    par[L.P_REO] = orr.shoulder_edge_radius
+    par[L.P_KEI] = hertz.point_contact(2 / d, 2 / d, 1 / ir.shoulder_edge_radius, 2 / d_i,
+                                       e_steel).k_n
+    par[L.P_KEO] = hertz.point_contact(2 / d, 2 / d, 1 / orr.shoulder_edge_radius,
+                                       -2 / d_o, e_steel).k_n
     par[L.P_KI] = c_in.k_n
     par[L.P_KO] = c_out.k_n
     par[L.P_KP] = c_pocket.k_n

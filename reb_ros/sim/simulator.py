@@ -19,7 +19,9 @@ from ..kernels import layout as L
 from ..kernels.reduced import (
     N_RED, N_RP, R_IN, R_OUT, RP_DIC, RP_GAMMA, RP_KS, RP_MI, RP_MO, RP_PSI0, advance_reduced,
 )
-from ..kernels.stepper import STATUS_NONFINITE, STATUS_OK, advance_rk4, evaluate
+from ..kernels.stepper import (
+    STATUS_DETACHED, STATUS_NONFINITE, STATUS_OK, advance_rk4, evaluate,
+)
 from ..model.build import Defect, Model, build
 from ..model.initial import initial_state
 from ..samples import SampleBlock
@@ -267,6 +269,9 @@ class Simulator:
 
     def _where(self, status: int, index: int) -> str:
         z = self.model.z
+        if status == STATUS_DETACHED:
+            return ('the rings came apart (centres more than a ball diameter apart): the bearing '
+                    'cannot carry this load in this configuration')
         if status == STATUS_NONFINITE and self.fidelity == 'reduced':
             names = ('inner ring',) * 6 + ('outer ring',) * 6 + ('kinematic angles',) * 3
             return f'the reduced state of the {names[index]} became non-finite'

@@ -491,8 +491,18 @@ def _validate(spec: BearingSpec) -> BearingSpec:  # noqa: C901 - a flat list of 
 
     for ring_name in ('inner_ring', 'outer_ring'):
         ring = getattr(spec, ring_name)
-        for fld in ('raceway_diameter', 'groove_radius', 'width', 'rim_diameter', 'mass'):
+        for fld in ('raceway_diameter', 'groove_radius', 'width', 'rim_diameter', 'mass',
+                    'shoulder_edge_radius'):
             _positive(f'{ring_name}.{fld}', getattr(ring, fld))
+        lo, hi = ring.window_min, ring.window_max
+        for key, value in (('window_min', lo), ('window_max', hi)):
+            if value is not None and not -0.5 * math.pi <= value <= 0.5 * math.pi:
+                msg = (f'{ring_name}.{key} = {_show(value)} rad must lie in [-pi/2, pi/2].')
+                raise SpecError(msg)
+        if lo is not None and hi is not None and not lo < hi:
+            msg = (f'{ring_name}.window_min = {_show(lo)} must be smaller than '
+                   f'{ring_name}.window_max = {_show(hi)}.')
+            raise SpecError(msg)
         if re_.kind != 'ball':
             if ring.groove_radius is not None:
                 msg = (f'{ring_name}.groove_radius = {_show(ring.groove_radius)} is not used '

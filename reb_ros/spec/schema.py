@@ -53,6 +53,14 @@ class Ring:
     # inner ring: bore (m), default raceway_diameter - 0.8 * D_w
     # outer ring: outside diameter (m), default raceway_diameter + 0.8 * D_w
     rim_diameter: Optional[float] = None
+    # Contact window beta_1..beta_2 (rad, paper Table 3): the contact angle of the direction
+    # from the ball centre to the contact point, from the radial direction, positive towards +z.
+    # None: the configuration's default (radial and thrust: open; angular contact: outer
+    # [0, pi/2], inner [-pi/2, 0]). Outside the window the ball rides the shoulder edge, a
+    # torus of radius shoulder_edge_radius at the end of the groove arc.
+    window_min: Optional[float] = None
+    window_max: Optional[float] = None
+    shoulder_edge_radius: float = 0.3e-3
     # Mass (kg) of the body moving with the ring. Default: steel annulus from rim, raceway and
     # width. For the rotating ring set it to ring plus shaft share (the paper's sensor body).
     mass: Optional[float] = None
