@@ -1,7 +1,9 @@
 """
-Contact windows (issue 4, paper 3.2, Table 3): contact only inside beta_1..beta_2; beyond the
-limit the ball meets the shoulder edge (a torus of radius r_e tangent to the groove at the
-limit), so the load is continuous across the limit and falls off beyond it.
+Contact windows (issue 4, paper 3.2, Table 3).
+
+Contact only inside beta_1..beta_2; beyond the limit the ball meets the shoulder edge (a torus
+of radius r_e tangent to the groove at the limit), so the deflection is continuous across the
+limit and the contact falls off beyond it.
 """
 
 import dataclasses

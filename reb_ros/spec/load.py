@@ -438,7 +438,7 @@ def _check_roller_shape(re_: typing.Any) -> None:
 
 
 def _check_contact_angle(spec: BearingSpec) -> None:
-    """An angular-contact bearing's contact angle comes from its clearance (eq. 2.10)."""
+    """Check that an angular-contact bearing's contact angle matches its clearance (eq. 2.10)."""
     alpha = spec.contact_angle
     if spec.configuration != 'angular_contact':
         if alpha is not None:
