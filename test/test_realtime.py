@@ -154,3 +154,17 @@ def test_choose_fidelity_prefers_the_most_faithful_level_that_keeps_up(spec):
     level, rtf = choose_fidelity(spec, RunConfig(), required_rtf=1e9)
     assert level == max(rtf, key=rtf.get)
     assert measure_rtf(spec, RunConfig(), 'reduced') > 0.0
+
+
+def test_a_command_during_a_ramp_keeps_the_acceleration_limit(spec):
+    sim = Simulator(spec, RunConfig(fidelity='reduced'))
+    sim.set_speed(40.0, max_accel=100.0)
+    first = sim.advance(512)                           # 0.05 s into a 0.19 s ramp
+    assert sim.speed() == pytest.approx(20.944 + 100.0 * 512 / 10240, rel=1e-3)
+    sim.set_speed(60.0, max_accel=100.0)               # from ~25.9 rad/s, not from 40
+    second = sim.advance(5120)
+    shaft = np.concatenate([first.shaft_speed, second.shaft_speed])
+    assert np.diff(shaft).max() * 10240.0 <= 100.0 * 1.001
+    assert shaft[-1] == pytest.approx(60.0)
+    with pytest.raises(ModelError, match='max_accel'):
+        sim.set_speed(10.0, max_accel=0.0)

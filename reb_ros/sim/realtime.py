@@ -98,7 +98,6 @@ class RealtimeRunner:
         self._late = 0
         self._blocks = 0
         self._history: deque[tuple[float, float]] = deque(maxlen=64)
-        self._speed = float(np.interp(sim.t, sim._sp_t, sim._sp_v[:, 0]))
 
     # ---------------------------------------------------------------- control
     def start(self) -> None:
@@ -199,8 +198,7 @@ class RealtimeRunner:
         for cmd in cmds:
             if cmd[0] == 'speed':
                 _, omega, accel = cmd
-                self.sim.set_speed(omega, ramp_time=abs(omega - self._speed) / accel)
-                self._speed = omega
+                self.sim.set_speed(omega, max_accel=accel)
             else:
                 self.sim.set_load(cmd[1], cmd[2])
 

@@ -162,11 +162,30 @@ class Simulator:
         self.status = 'running'
 
     # ------------------------------------------------------------------ commands
-    def set_speed(self, omega: float, ramp_time: float = 0.0) -> None:
-        """Ramp the inner-ring speed from its present value to omega (rad/s)."""
+    def speed(self) -> float:
+        """Imposed inner-ring speed at the present time (rad/s)."""
+        return float(self._profile_now(self._sp_t, self._sp_v)[0])
+
+    def load(self) -> np.ndarray:
+        """Imposed force (N, 3) and moment (N m, 3) on the inner ring at the present time."""
+        return self._profile_now(self._ld_t, self._ld_v)
+
+    def set_speed(self, omega: float, ramp_time: float = 0.0,
+                  max_accel: float | None = None) -> None:
+        """
+        Ramp the inner-ring speed from its present value to omega (rad/s).
+
+        The ramp lasts ``ramp_time`` (s) or, with ``max_accel`` (rad/s^2), as long as that
+        acceleration needs from the present speed (also when a previous ramp is still running).
+        """
         omega = _finite('speed', omega)
+        now = self._profile_now(self._sp_t, self._sp_v)
+        if max_accel is not None:
+            max_accel = _finite('max_accel', max_accel)
+            if max_accel <= 0.0:
+                raise ModelError(f'max_accel={max_accel!r} rad/s^2 must be positive.')
+            ramp_time = abs(omega - now[0]) / max_accel
         ramp_time = max(_finite('ramp_time', ramp_time), 0.0)
-        now, _ = self._profile_value(self._sp_t, self._sp_v)
         if ramp_time > 0.0:
             self._sp_t = np.array([self.t, self.t + ramp_time])
             self._sp_v = np.array([now, [omega]])
@@ -180,7 +199,7 @@ class Simulator:
         row = np.array([*force, *moment], dtype=float)
         if row.shape != (6,) or not np.all(np.isfinite(row)):
             raise ModelError(f'load={row.tolist()} must be 6 finite numbers (N, N m).')
-        now, _ = self._profile_value(self._ld_t, self._ld_v)
+        now = self._profile_now(self._ld_t, self._ld_v)
         if ramp_time > 0.0:
             self._ld_t = np.array([self.t, self.t + ramp_time])
             self._ld_v = np.array([now, row])
@@ -188,9 +207,8 @@ class Simulator:
             self._ld_t = np.array([self.t])
             self._ld_v = row.reshape(1, 6)
 
-    def _profile_value(self, ts, vs):
-        row = np.array([np.interp(self.t, ts, vs[:, c]) for c in range(vs.shape[1])])
-        return row, None
+    def _profile_now(self, ts: np.ndarray, vs: np.ndarray) -> np.ndarray:
+        return np.array([np.interp(self.t, ts, vs[:, c]) for c in range(vs.shape[1])])
 
     # ------------------------------------------------------------------ stepping
     def _reduced_start(self, y_full: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -300,7 +318,3 @@ class Simulator:
             drive_torque=out[:, L.O_TAU].copy(),
             fidelity=self.fidelity)
 
-
-def defects_from(items: Sequence[Defect]) -> tuple:
-    """Return a tuple of defects (validated when the model is built)."""
-    return tuple(items)
