@@ -11,11 +11,10 @@ import argparse
 import json
 import math
 import time
-from types import SimpleNamespace
 
 import numpy as np
 
-from reb_ros.analysis import analyze
+from reb_ros.analysis import Record, analyze
 from reb_ros.analysis.envelope import envelope_spectrum
 from reb_ros.model.build import Defect
 from reb_ros.sim.simulator import RunConfig, Simulator
@@ -28,12 +27,7 @@ def run(spec, defects, fidelity, duration):
     start = time.perf_counter()
     blocks = [sim.advance(2048) for _ in range(int(round(duration * 10240 / 2048)))]
     wall = time.perf_counter() - start
-    t = np.concatenate([b.times for b in blocks])
-    return SimpleNamespace(sample_rate=10240.0, vibration_t=t,
-                           vibration=np.concatenate([b.acceleration for b in blocks]),
-                           cage_t=t, cage_speed=np.concatenate([b.cage_speed for b in blocks]),
-                           shaft_t=t, shaft_speed=np.concatenate([b.shaft_speed for b in blocks]),
-                           metadata={}, rtf=(t[-1] - t[0] + 1 / 10240) / wall)
+    return Record.from_blocks(blocks), len(blocks) * 2048 / 10240.0 / wall
 
 
 def main() -> None:
@@ -49,7 +43,8 @@ def main() -> None:
              'inner': ('bpfi', [Defect('inner', 0.0847, 0.13e-3)])}
     result = {}
     for case, (fam, defects) in cases.items():
-        data = {fid: run(spec, defects, fid, args.duration) for fid in ('full', 'reduced')}
+        runs = {fid: run(spec, defects, fid, args.duration) for fid in ('full', 'reduced')}
+        data = {fid: r[0] for fid, r in runs.items()}
         rep_full = analyze(data['full'], expected, skip=args.skip)
         for fid, d in data.items():
             rep = analyze(d, expected, skip=args.skip)
@@ -58,7 +53,7 @@ def main() -> None:
             f0 = expected[fam]
             amps = [float(env[np.abs(f - k * f0) < 0.02 * k * f0].max()) for k in (1, 2, 3)]
             result[f'{case}/{fid}'] = {
-                'rtf': d.rtf, 'cage_rad_s': rep.cage_speed_mean,
+                'rtf': runs[fid][1], 'cage_rad_s': rep.cage_speed_mean,
                 f'{fam}_hz': rep.estimated_hz[fam], f'{fam}_detected': rep.detected[fam],
                 'rms_y': rep.vibration_rms[1], 'psd_db': rep.psd_band_db, 'env_amp': amps}
     for case, (fam, _) in cases.items():

@@ -8,11 +8,10 @@ from the model's own geometry (pitch diameter from its raceways).
 import argparse
 import json
 import math
-from types import SimpleNamespace
 
 import numpy as np
 
-from reb_ros.analysis import analyze
+from reb_ros.analysis import Record, analyze
 from reb_ros.analysis.envelope import envelope_spectrum
 from reb_ros.model.build import Defect
 from reb_ros.sim.simulator import RunConfig, Simulator
@@ -21,13 +20,8 @@ from reb_ros.spec import fault_frequencies, load_spec
 
 def run(spec, defects, duration):
     sim = Simulator(spec, RunConfig(defects=tuple(defects)))
-    blocks = [sim.advance(2048) for _ in range(int(round(duration * 10240 / 2048)))]
-    t = np.concatenate([b.times for b in blocks])
-    return SimpleNamespace(sample_rate=10240.0, vibration_t=t,
-                           vibration=np.concatenate([b.acceleration for b in blocks]),
-                           cage_t=t, cage_speed=np.concatenate([b.cage_speed for b in blocks]),
-                           shaft_t=t, shaft_speed=np.concatenate([b.shaft_speed for b in blocks]),
-                           metadata={})
+    return Record.from_blocks(
+        [sim.advance(2048) for _ in range(int(round(duration * 10240 / 2048)))])
 
 
 def main() -> None:

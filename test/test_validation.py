@@ -20,7 +20,7 @@ import pytest
 from scipy.optimize import brentq
 from scipy.special import ellipe, ellipk
 
-from reb_ros.analysis import analyze
+from reb_ros.analysis import Record, analyze
 from reb_ros.analysis.envelope import envelope_spectrum
 from reb_ros.model.build import Defect
 from reb_ros.sim.simulator import RunConfig, Simulator, constant
@@ -48,15 +48,8 @@ def own_kinematics(omega: float) -> dict:
 def run(defects=(), duration=DURATION, **config):
     spec = load_spec('er16k')
     sim = Simulator(spec, RunConfig(defects=tuple(defects), **config))
-    blocks = [sim.advance(2048) for _ in range(int(round(duration * 10240 / 2048)))]
-    acc = np.concatenate([b.acceleration for b in blocks])
-    t = np.concatenate([b.times for b in blocks])
-    return SimpleNamespace(
-        sample_rate=10240.0, vibration_t=t, vibration=acc,
-        cage_t=t, cage_speed=np.concatenate([b.cage_speed for b in blocks]),
-        shaft_t=t, shaft_speed=np.concatenate([b.shaft_speed for b in blocks]),
-        metadata={}, loads=np.concatenate([b.load_inner for b in blocks]),
-        position=np.concatenate([b.ring_position for b in blocks]))
+    return Record.from_blocks(
+        [sim.advance(2048) for _ in range(int(round(duration * 10240 / 2048)))])
 
 
 def fault_report(data):

@@ -19,10 +19,11 @@ from reb_ros.analysis.peaks import (
     harmonic_frequency_estimate,
 )
 from reb_ros.analysis.plots import plot_report
-from reb_ros.analysis.report import AnalysisReport, analyze, mean_after, octave_bands
+from reb_ros.analysis.report import AnalysisReport, Record, analyze, mean_after, octave_bands
 from reb_ros.analysis.spectra import AnalysisError, amplitude_spectrum, band_level_db, welch_psd
 
 __all__ = [
+    'Record',
     'amplitude_spectrum', 'AnalysisError', 'AnalysisReport', 'analyze', 'band_kurtosis',
     'band_level_db', 'BandChoice', 'candidate_bands', 'detected_families', 'envelope_signal',
     'envelope_spectrum', 'find_fault_peaks', 'harmonic_frequency_estimate', 'mean_after',

@@ -10,7 +10,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 import math
-from typing import Any
+from typing import Any, Sequence
 
 import numpy as np
 
@@ -398,3 +398,32 @@ def analyze(
         band=band_used, band_kurtosis=float(kurt), expected_hz=expected,
         estimated_hz=estimated, detected=detected, hits=tuple(hits), psd_band_db=levels,
     )
+
+
+@dataclass(frozen=True)
+class Record:
+    """
+    In-memory input of :func:`analyze`, with the attributes a bag's ``BagData`` has.
+
+    Build it with :meth:`from_blocks` from consecutive simulator blocks (no bag needed).
+    """
+
+    sample_rate: float
+    vibration_t: np.ndarray
+    vibration: np.ndarray
+    cage_t: np.ndarray
+    cage_speed: np.ndarray
+    shaft_t: np.ndarray
+    shaft_speed: np.ndarray
+    metadata: dict = field(default_factory=dict)
+
+    @classmethod
+    def from_blocks(cls, blocks: Sequence[Any]) -> 'Record':
+        """Concatenate consecutive SampleBlocks (every sample, all channels at one time base)."""
+        if not blocks:
+            raise AnalysisError('Record.from_blocks needs at least one block.')
+        t = np.concatenate([b.times for b in blocks])
+        return cls(sample_rate=float(blocks[0].sample_rate), vibration_t=t,
+                   vibration=np.concatenate([b.acceleration for b in blocks]),
+                   cage_t=t, cage_speed=np.concatenate([b.cage_speed for b in blocks]),
+                   shaft_t=t, shaft_speed=np.concatenate([b.shaft_speed for b in blocks]))

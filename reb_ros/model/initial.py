@@ -97,11 +97,9 @@ def initial_state(model: Model, force: np.ndarray, omega: float,
     u = static_displacement(model, total, psi, u_outer) if static else np.zeros(3)
     q, unit, delta, ci, co = _ball_loads(model, u, psi, u_outer)
     # Split the approach between the two contacts so both carry the same load.
-    k_i, k_o = par[L.P_KI], par[L.P_KO]
-    d_out = np.where(delta > 0.0, (q / k_o) ** (2.0 / 3.0), 0.5 * delta)
+    d_out = np.where(delta > 0.0, (q / par[L.P_KO]) ** (2.0 / 3.0), 0.5 * delta)
     s = (par[L.P_RGO] - 0.5 * d) + d_out
     balls = co + s[:, None] * unit
-    del k_i
 
     y = np.zeros(L.NB * (3 + z))
     for b in range(3 + z):

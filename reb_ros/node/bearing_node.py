@@ -91,13 +91,6 @@ class _VibrationWindow:
         return float(math.sqrt(max(float(np.sum(var)), 0.0)))
 
 
-def _prime_encoder(encoder: Any, sample_rate: float, z: int, fidelity: str,
-                   t0_ns: int) -> None:
-    """Start a BlockEncoder's stream: simulation time 0 gets the stamp t0_ns."""
-    del z
-    encoder.start(sample_rate=sample_rate, t0=0.0, t0_ns=int(t0_ns), fidelity=fidelity)
-
-
 class BearingNode(Node):
     """
     The virtual bearing sensor node.
@@ -168,8 +161,9 @@ class BearingNode(Node):
         # Last: the simulation clock starts here, after every slow step of the start-up.
         self._t0_ns = (self.get_clock().now().nanoseconds if s.clock_mode == 'realtime'
                        else 0)
-        _prime_encoder(self._encoder, float(s.sample_rate_hz), self.spec.rolling_element.count,
-                       self.fidelity, self._t0_ns)
+        # Simulation time 0 gets the stamp t0_ns: stamps are t0_ns + round(k 1e9 / rate).
+        self._encoder.start(sample_rate=float(s.sample_rate_hz), t0=0.0, t0_ns=self._t0_ns,
+                            fidelity=self.fidelity)
         self.runner.start()
         self.get_logger().info(
             f'{self.spec.name}: {s.sample_rate_hz} Hz, fidelity {self.fidelity} '
