@@ -41,7 +41,7 @@ def free_spec():
     zeros = tuple((0.0,) * 6 for _ in range(6))
     housing = dataclasses.replace(spec.housing, kind='flexible', stiffness=zeros,
                                   damping=zeros)
-    solver = dataclasses.replace(spec.solver, time_step=TIME_STEP)
+    solver = dataclasses.replace(spec.solver, method='rk4', time_step=TIME_STEP)
     return dataclasses.replace(spec, housing=housing, gravity=False, solver=solver)
 
 

@@ -69,7 +69,10 @@ def test_reversed_axial_load_separates_an_angular_contact_bearing(acbb):
     """Table 3: beta_1 = 0 for angular contact, so a reversed axial load has nothing to bear on."""
     from reb_ros.errors import IntegrationError
 
-    spec = dataclasses.replace(acbb, gravity=False)
+    # RK4: the inner ring falls 0.2 mm freely onto the balls, an impact too hard for the imex
+    # step (a light ring on stiff Hertz contacts, explicit there).
+    spec = dataclasses.replace(acbb, gravity=False,
+                               solver=dataclasses.replace(acbb.solver, method='rk4'))
     sim = Simulator(spec, RunConfig(speed=constant(0.0), static_start=False,
                                     load=constant([0.0, 0.0, -1000.0, 0.0, 0.0, 0.0], 6)))
     with pytest.raises(IntegrationError, match='rings came apart'):

@@ -48,8 +48,9 @@ def _data(**changes):
 def flexible(k_o, k_i, k_g, time_step=None, **changes):
     data = _data(row_coupling='flexible', row_stiffness_outer=k_o, row_stiffness_inner=k_i,
                  row_stiffness_cage=k_g, **changes)
-    if time_step is not None:
+    if time_step is not None:                 # an RK4 step
         data['solver']['time_step'] = time_step
+        data['solver']['method'] = 'rk4'
     return load_spec_text(yaml.safe_dump(data))
 
 
@@ -287,7 +288,8 @@ def test_free_frictionless_flexible_pair_keeps_linear_and_angular_momentum():
     aniso[0][4] = aniso[4][0] = 3e6
     aniso[1][2] = aniso[2][1] = 2e8
     spec = flexible(aniso, aniso, aniso,
-                    housing={'kind': 'flexible', 'stiffness': ZERO, 'damping': ZERO})
+                    housing={'kind': 'flexible', 'stiffness': ZERO, 'damping': ZERO},
+                    solver={'method': 'rk4'})
     model = build(spec, frictionless=True, drive='free')
     y0 = initial_state(model, np.array([0.0, -500.0, 300.0]), 30.0,
                        moment=np.array([5.0, 0.0, 0.0]))

@@ -118,7 +118,8 @@ def test_asfast_mode_bounds_the_buffer(spec):
 
 
 def test_integration_error_reaches_the_caller(spec):
-    bad = dataclasses.replace(spec, solver=dataclasses.replace(spec.solver, time_step=1e-4))
+    bad = dataclasses.replace(spec, solver=dataclasses.replace(spec.solver, method='rk4',
+                                                                time_step=1e-4))
     sim = Simulator(bad, RunConfig())
     runner = RealtimeRunner(sim, block=64, mode='asfast')
     runner.start()

@@ -347,7 +347,7 @@ def test_free_frictionless_pair_keeps_linear_and_angular_momentum():
     base = load_spec('skf3205a')
     zeros = tuple((0.0,) * 6 for _ in range(6))
     spec = dataclasses.replace(
-        base, gravity=False,
+        base, gravity=False, solver=dataclasses.replace(base.solver, method='rk4'),
         housing=dataclasses.replace(base.housing, kind='flexible', stiffness=zeros,
                                     damping=zeros))
     model = build(spec, frictionless=True, drive='free')

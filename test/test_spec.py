@@ -10,7 +10,7 @@ import yaml
 from reb_ros.errors import SpecError
 from reb_ros.spec import dump_spec, load_spec, load_spec_text, spec_to_dict
 from reb_ros.spec.load import bundled_names
-from reb_ros.spec.schema import BearingSpec, Cage
+from reb_ros.spec.schema import BearingSpec, Cage, Lubricant, Solver
 
 # The paper's Table 4 (ER16K) and section 4 (steel), written out here independently of the
 # bundled YAML file.
@@ -361,7 +361,9 @@ def test_spec_to_dict_is_plain_and_has_every_default():
     plain = spec_to_dict(spec)
     assert yaml.safe_load(yaml.safe_dump(plain)) == plain
     assert plain['cage']['radial_clearance'] == Cage().radial_clearance
-    assert plain['solver']['method'] == 'rk4'
+    assert plain['solver']['method'] == 'auto'
+    assert plain['solver']['imex_time_step'] == Solver().imex_time_step
+    assert plain['lubricant']['imex_slip_velocity_floor'] == Lubricant().imex_slip_velocity_floor
     assert plain['rolling_element']['mass'] is None
     assert set(plain) == {f.name for f in dataclasses.fields(BearingSpec)}
 

@@ -45,8 +45,8 @@ def own_kinematics(omega: float) -> dict:
             'bpfi': Z * 0.5 * n_i * (1 + g), 'bsf2': d_pw / D * n_i * (1 - g * g)}
 
 
-def run(defects=(), duration=DURATION, **config):
-    spec = load_spec('er16k')
+def run(defects=(), duration=DURATION, gravity=True, **config):
+    spec = dataclasses.replace(load_spec('er16k'), gravity=gravity)
     sim = Simulator(spec, RunConfig(defects=tuple(defects), **config))
     return Record.from_blocks(
         [sim.advance(2048) for _ in range(int(round(duration * 10240 / 2048)))])
@@ -57,13 +57,41 @@ def fault_report(data):
     return analyze(data, {k: kin[k] for k in ('bpfo', 'bpfi', 'bsf2', 'shaft')}, skip=SKIP)
 
 
-def check_cage(data):
+def cage_ratio(data):
     kin = 2 * math.pi * own_kinematics(SPEED)['ftf']
     sel = data.cage_t >= SKIP
-    ratio = data.cage_speed[sel].mean() / kin - 1.0
+    return data.cage_speed[sel].mean() / kin - 1.0
+
+
+def check_cage(data):
+    """
+    Check the mean cage speed against the no-slip speed.
+
+    With gravity the unloaded balls, held on the
+    inner ring by their weight at the top and driven by its traction, push the cage ahead:
+    +0.36 % with the imex integrator's physical traction (+0.06 % with RK4's softened one);
+    without gravity the cage lags slightly (test_cage_leads_kinematics_only_with_gravity).
+    """
+    ratio = cage_ratio(data)
     assert abs(ratio) < 0.01, f'mean cage speed off the no-slip value by {100 * ratio:.3f} %'
-    assert ratio < 0.002, f'cage faster than kinematic by {100 * ratio:.3f} %'
+    assert ratio < 0.005, f'cage faster than kinematic by {100 * ratio:.3f} %'
     return ratio
+
+
+@pytest.mark.slow
+def test_cage_leads_kinematics_only_with_gravity():
+    """
+    The cage runs ahead of the no-slip speed only with gravity.
+
+    Without gravity no ball is driven ahead of its no-slip orbit: the cage may only lag
+    (drag of the pockets and the film); with gravity the weight of the unloaded balls on the
+    inner ring drives them, and the cage, ahead (README, Integrators).
+    """
+    free = cage_ratio(run(duration=1.0, gravity=False))
+    heavy = cage_ratio(run(duration=1.0))
+    print(f'cage - no-slip: {100 * free:+.3f} % without gravity, {100 * heavy:+.3f} % with')
+    assert -0.003 < free < 0.0002
+    assert heavy > free + 0.001
 
 
 @pytest.mark.slow

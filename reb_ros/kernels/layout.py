@@ -102,8 +102,12 @@ P_ROW_BASE = 60    # offset in par of the row table (p pocket axial positions, m
 # coupling (the rows share bodies 0, 1, 2; nothing else changes).
 P_FLEX = 61        # body index of row 1's outer ring, 0 for rigid coupling
 P_CPL_BASE = 62    # offset in par of the coupling table
-# 63 reserved for a further scalar.
-N_PAR = 64
+# 1: the ball-race traction is not applied by the right-hand side; its contact data go to the
+# traction table (TC_* below) for the locally implicit solve of the imex stepper (imex.py).
+# 0: applied explicitly (RK4).
+P_DEFER = 63
+P_VSLIPI = 64      # floor on v_ref of the ball-race traction solved implicitly (m/s)
+N_PAR = 65
 N_CPL = 6 * 36     # coupling-table numbers per pair of neighbouring rows
 
 # Race-table columns.
@@ -124,6 +128,23 @@ RT_PM = 13         # mean pressure p = RT_PM * Q^(1/3)
 RT_A = 14          # major semi-axis a = RT_A * Q^(1/3)
 RT_EE = 15         # E(m) of the contact ellipse
 N_RT = 16
+
+# Traction table (imex.py), one row per ball and race contact, written by the right-hand side
+# when P_DEFER is set.
+TC_Q = 0           # normal load for the traction (N), eq. 1 at the lagged velocity; 0: none
+TC_N = 1           # unit normal (3), bearing frame, from the ball centre towards the contact
+TC_U = 4           # velocity of the counter-surface material point at the contact (3)
+TC_WN = 7          # counter body's angular velocity along the normal (rad/s)
+TC_MUA = 8         # mu_a = tau_e / p of eq. 5 (capped)
+TC_VR = 9          # reference slip v_ref of eq. 5 (floored at P_VSLIPI, m/s)
+TC_KS = 10         # spin-moment lever 3 a E(m) / 8 (m)
+TC_A = 11          # major semi-axis a (m): spin slip speed = a |spin|
+TC_BODY = 12       # ring body index
+TC_C = 13          # contact point relative to the ring's centre (3)
+TC_EL = 16         # elastic normal force K delta^1.5 (N); 0: the contact is open
+TC_CN = 17         # eq. 1 damping coefficient K delta^1.5 c_fac / v_impact (N s/m)
+TC_UN = 18         # ring groove-centre velocity along the normal (m/s)
+N_TC = 19
 
 RACES_2 = ('inner', 'outer')
 RACES_4 = ('inner_a', 'inner_b', 'outer_a', 'outer_b')

@@ -42,6 +42,7 @@ from .layout import (
     P_CPL_BASE,
     P_CR,
     P_D,
+    P_DEFER,
     P_DRIVE,
     P_ETA0,
     P_FLEX,
@@ -67,6 +68,7 @@ from .layout import (
     P_UFLOOR,
     P_VIMP,
     P_VSLIP,
+    P_VSLIPI,
     P_Z,
     P_ZHOLD,
     P_ZROW,
@@ -90,6 +92,19 @@ from .layout import (
     S_R,
     S_V,
     S_W,
+    TC_A,
+    TC_BODY,
+    TC_C,
+    TC_CN,
+    TC_EL,
+    TC_KS,
+    TC_MUA,
+    TC_N,
+    TC_Q,
+    TC_U,
+    TC_UN,
+    TC_VR,
+    TC_WN,
 )
 from .roller import roller_contacts
 
@@ -131,17 +146,24 @@ def interp_pl(t, ts, vs, col):
 
 
 @jit
-def traction_coefficient(slip, q, p_mean, h_c, par):
+def eyring_parameters(p_mean, h_c, par, floor):
     """
-    Eyring traction of eq. 5 per unit slip: returns mu / slip (s/m) for slip >= 0.
+    Return (mu_a, v_ref) of eq. 5: mu = mu_a sinh^-1(du / v_ref).
 
-    mu = tau_e / p sinh^-1(du / v_ref), v_ref = h_c tau_e / (eta_0 exp(alpha p)); v_ref is
-    floored at ``P_VSLIP`` (the physical value, ~1e-8 m/s, is far stiffer than any explicit
-    step can follow, NOTES-NUMERICS) and tau_e / p at ``P_MUMAX``.
+    mu_a = tau_e / p capped at ``P_MUMAX``; v_ref = h_c tau_e / (eta_0 exp(alpha p)) floored at
+    ``floor`` (the physical value, ~1e-8 m/s or less, is far stiffer than any explicit step
+    can follow, NOTES-NUMERICS: RK4 takes ``P_VSLIP``; the imex stepper, which solves the
+    traction implicitly, ``P_VSLIPI``).
     """
     mu_a = min(par[P_TAUE] / p_mean, par[P_MUMAX])
     eta = par[P_ETA0] * math.exp(min(par[P_ALPHA] * p_mean, 60.0))
-    v_ref = max(h_c * par[P_TAUE] / eta, par[P_VSLIP])
+    return mu_a, max(h_c * par[P_TAUE] / eta, floor)
+
+
+@jit
+def traction_coefficient(slip, q, p_mean, h_c, par):
+    """Eyring traction of eq. 5 per unit slip: returns mu / slip (s/m) for slip >= 0."""
+    mu_a, v_ref = eyring_parameters(p_mean, h_c, par, par[P_VSLIP])
     x = slip / v_ref
     if x < 1e-6:
         return mu_a / v_ref
@@ -234,8 +256,66 @@ def row_spring(y, par, rot, wg, frc, mom, a, b, kb):
 
 
 @jit
+def _surface_speeds(vbx, vby, vbz, cbx, cby, cbz, crx, cry, crz, nx, ny, nz, wg, bj, ring, y,
+                    orr, u_floor):
+    """
+    Ball and ring surface velocities at a race contact point and the rolling speed.
+
+    cb, cr: the contact point from the ball and the ring centre. The rolling speed is the mean
+    surface speed relative to the contact point, which moves with the ball centre (U of eq.
+    5), floored at ``u_floor``. Returns (ub (3), ur (3), u_roll).
+    """
+    wbx, wby, wbz = wg[bj, 0], wg[bj, 1], wg[bj, 2]
+    ubx = vbx + wby * cbz - wbz * cby
+    uby = vby + wbz * cbx - wbx * cbz
+    ubz = vbz + wbx * cby - wby * cbx
+    wrx, wry, wrz = wg[ring, 0], wg[ring, 1], wg[ring, 2]
+    urx = y[orr + S_V] + wry * crz - wrz * cry
+    ury = y[orr + S_V + 1] + wrz * crx - wrx * crz
+    urz = y[orr + S_V + 2] + wrx * cry - wry * crx
+    ax_ = 0.5 * (ubx + urx) - vbx
+    ay_ = 0.5 * (uby + ury) - vby
+    az_ = 0.5 * (ubz + urz) - vbz
+    an = ax_ * nx + ay_ * ny + az_ * nz
+    ax_, ay_, az_ = ax_ - an * nx, ay_ - an * ny, az_ - an * nz
+    u_roll = max(math.sqrt(ax_ * ax_ + ay_ * ay_ + az_ * az_), u_floor)
+    return ubx, uby, ubz, urx, ury, urz, u_roll
+
+
+@jit
+def _defer_traction(tc, j, race, rt, q, nx, ny, nz, r_ball, vbx, vby, vbz, wg, bj, ring, y,
+                    orr, dxg, dyg, dzg, par):
+    """
+    Write the eq. 5 traction data of a race contact to the traction table (imex stepper).
+
+    The same film, pressure and ellipse as the explicit branch of :func:`rhs`.
+    """
+    cbx, cby, cbz = r_ball * nx, r_ball * ny, r_ball * nz
+    crx, cry, crz = dxg + cbx, dyg + cby, dzg + cbz
+    _, _, _, urx, ury, urz, u_roll = _surface_speeds(
+        vbx, vby, vbz, cbx, cby, cbz, crx, cry, crz, nx, ny, nz, wg, bj, ring, y, orr,
+        par[P_UFLOOR])
+    # The explicit branch's powers through one logarithm of q (half the cost of three pow).
+    ln_q = math.log(q)
+    q13 = math.exp(ln_q / 3.0)
+    h_c = par[rt + RT_HC] * math.exp(0.67 * math.log(u_roll) - 0.067 * ln_q)
+    p_mean = par[rt + RT_PM] * q13
+    a_semi = par[rt + RT_A] * q13
+    mu_a, v_ref = eyring_parameters(p_mean, h_c, par, par[P_VSLIPI])
+    tc[j, race, TC_Q] = q
+    tc[j, race, TC_U] = urx
+    tc[j, race, TC_U + 1] = ury
+    tc[j, race, TC_U + 2] = urz
+    tc[j, race, TC_WN] = wg[ring, 0] * nx + wg[ring, 1] * ny + wg[ring, 2] * nz
+    tc[j, race, TC_MUA] = mu_a
+    tc[j, race, TC_VR] = v_ref
+    tc[j, race, TC_KS] = 0.375 * a_semi * par[rt + RT_EE]
+    tc[j, race, TC_A] = a_semi
+
+
+@jit
 def rhs(t, y, dy, par, mass, inertia, kh, ch, dmg, sp_t, sp_v, ld_t, ld_v, vimp, diag,
-        rot, frc, mom, wg):
+        rot, frc, mom, wg, tc):
     """
     Time derivative dy of the state y at time t; fills ``diag`` with contact data.
 
@@ -256,6 +336,9 @@ def rhs(t, y, dy, par, mass, inertia, kh, ch, dmg, sp_t, sp_v, ld_t, ld_v, vimp,
     diag : (3 (n_race + 1) z + 1,) out: deflections, deflection rates, loads of all contacts
     (same order), then the drive torque.
     rot, frc, mom, wg : (nbody, 3, 3), (nbody, 3), (nbody, 3), (nbody, 3) work arrays.
+    tc : (z, n_race, N_TC) traction table, written only when par[P_DEFER] is set (the
+    ball-race traction is then left to the imex stepper's implicit solve); any shape
+    otherwise.
 
     Returns
     -------
@@ -269,6 +352,7 @@ def rhs(t, y, dy, par, mass, inertia, kh, ch, dmg, sp_t, sp_v, ld_t, ld_v, vimp,
     r_ball = 0.5 * d_ball
     ndmg = int(par[P_NDMG])
     fric = par[P_FRIC]
+    defer = par[P_DEFER] > 0.5 and fric > 0.5
     for b in range(nbody):
         quat_to_rot(y, b * NB + S_Q, rot, b)
         for k in range(3):
@@ -347,6 +431,9 @@ def rhs(t, y, dy, par, mass, inertia, kh, ch, dmg, sp_t, sp_v, ld_t, ld_v, vimp,
             # lies inside the other arc's groove, so there is no contact (the other arc
             # carries the ball). The window is stored as sines: sin(beta) = nlz.
             ic = race * z + j
+            if defer:
+                tc[j, race, TC_Q] = 0.0
+                tc[j, race, TC_EL] = 0.0
             w_lo, w_hi = par[rt + RT_WLO], par[rt + RT_WHI]
             open_ = False
             if nlz < w_lo or nlz > w_hi:
@@ -404,37 +491,43 @@ def rhs(t, y, dy, par, mass, inertia, kh, ch, dmg, sp_t, sp_v, ld_t, ld_v, vimp,
             else:
                 q = 0.0
             diag[2 * nc + ic] = q
+            if defer:
+                # The imex stepper applies this contact: the normal force (elastic part at
+                # these positions, eq. 1 damping at the new velocity) and the traction.
+                if delta > 0.0:
+                    tc[j, race, TC_EL] = elastic
+                    tc[j, race, TC_CN] = elastic * par[P_CEFAC] / max(vimp[0, ic], par[P_VIMP])
+                    tc[j, race, TC_UN] = vgx * nx + vgy * ny + vgz * nz
+                    tc[j, race, TC_N] = nx
+                    tc[j, race, TC_N + 1] = ny
+                    tc[j, race, TC_N + 2] = nz
+                    tc[j, race, TC_BODY] = ring
+                    tc[j, race, TC_C] = dxg + r_ball * nx
+                    tc[j, race, TC_C + 1] = dyg + r_ball * ny
+                    tc[j, race, TC_C + 2] = dzg + r_ball * nz
+                    if q > 0.0:
+                        _defer_traction(tc, j, race, rt, q, nx, ny, nz, r_ball, vbx, vby, vbz,
+                                        wg, bj, ring, y, orr, dxg, dyg, dzg, par)
+                continue
             if q <= 0.0:
                 continue
             fbx, fby, fbz = -q * nx, -q * ny, -q * nz
             mbx, mby, mbz = 0.0, 0.0, 0.0
             if fric > 0.5:
-                # Surface velocities at the contact point.
+                ubx, uby, ubz, urx, ury, urz, u_roll = _surface_speeds(
+                    vbx, vby, vbz, cbx, cby, cbz, crx, cry, crz, nx, ny, nz, wg, bj, ring, y,
+                    orr, par[P_UFLOOR])
                 wbx, wby, wbz = wg[bj, 0], wg[bj, 1], wg[bj, 2]
-                ubx = vbx + wby * cbz - wbz * cby
-                uby = vby + wbz * cbx - wbx * cbz
-                ubz = vbz + wbx * cby - wby * cbx
                 wrx, wry, wrz = wg[ring, 0], wg[ring, 1], wg[ring, 2]
-                urx = y[orr + S_V] + wry * crz - wrz * cry
-                ury = y[orr + S_V + 1] + wrz * crx - wrx * crz
-                urz = y[orr + S_V + 2] + wrx * cry - wry * crx
-                sx, sy, sz = ubx - urx, uby - ury, ubz - urz
-                sn = sx * nx + sy * ny + sz * nz
-                sx, sy, sz = sx - sn * nx, sy - sn * ny, sz - sn * nz
-                slip = math.sqrt(sx * sx + sy * sy + sz * sz)
-                # Rolling speed: mean surface speed relative to the contact point, which
-                # moves with the ball centre (U of eq. 5).
-                ax_ = 0.5 * (ubx + urx) - vbx
-                ay_ = 0.5 * (uby + ury) - vby
-                az_ = 0.5 * (ubz + urz) - vbz
-                an = ax_ * nx + ay_ * ny + az_ * nz
-                ax_, ay_, az_ = ax_ - an * nx, ay_ - an * ny, az_ - an * nz
-                u_roll = max(math.sqrt(ax_ * ax_ + ay_ * ay_ + az_ * az_), par[P_UFLOOR])
                 q13 = q ** (1.0 / 3.0)
                 h_c = par[rt + RT_HC] * u_roll ** 0.67 * q ** -0.067
                 p_mean = par[rt + RT_PM] * q13
                 a_semi = par[rt + RT_A] * q13
                 ell_e = par[rt + RT_EE]
+                sx, sy, sz = ubx - urx, uby - ury, ubz - urz
+                sn = sx * nx + sy * ny + sz * nz
+                sx, sy, sz = sx - sn * nx, sy - sn * ny, sz - sn * nz
+                slip = math.sqrt(sx * sx + sy * sy + sz * sz)
                 mu_per_slip = traction_coefficient(slip, q, p_mean, h_c, par)
                 ft = -mu_per_slip * q                           # eq. 4, per unit slip
                 fbx += ft * sx

@@ -10,11 +10,14 @@ are latched at the first step on which a contact closes.
 
 import math
 
+import numpy as np
+
 from ._jit import jit
 from .layout import (
     B_CAGE,
     B_IN,
     B_OUT,
+    N_TC,
     NB,
     O_ACC,
     O_ANG,
@@ -120,6 +123,31 @@ def _max_penetration(diag, nc, limit):
 
 
 @jit
+def sample_checks(t, y, diag, nc, par, info, row):
+    """
+    Check the state at an output sample; return the status.
+
+    STATUS_DETACHED if the ring centres are more than a ball diameter apart,
+    STATUS_PENETRATION if a deflection exceeds ``P_MAXPEN``, else STATUS_OK; on failure
+    ``info`` says when, where and which rows are valid.
+    """
+    if ring_offset(y) > par[P_D]:
+        info[0] = STATUS_DETACHED
+        info[1] = t
+        info[2] = -1
+        info[3] = row
+        return STATUS_DETACHED
+    bad = _max_penetration(diag, nc, par[P_MAXPEN])
+    if bad >= 0:
+        info[0] = STATUS_PENETRATION
+        info[1] = t
+        info[2] = bad
+        info[3] = row
+        return STATUS_PENETRATION
+    return STATUS_OK
+
+
+@jit
 def advance_rk4(y, t0, h, n_sub, n_samples, sample_dt, par, mass, inertia, kh, ch, dmg,
                 sp_t, sp_v, ld_t, ld_v, vimp, diag, rot, frc, mom, wg, k1, k2, k3, k4, ytmp,
                 out, info):
@@ -139,6 +167,7 @@ def advance_rk4(y, t0, h, n_sub, n_samples, sample_dt, par, mass, inertia, kh, c
     nc = (int(par[P_NRACE]) + 1) * z
     n = y.shape[0]
     floor = par[P_VIMP]
+    tc = np.zeros((1, 1, N_TC))          # unused: RK4 applies the traction itself
     info[0] = 0.0
     info[1] = 0.0
     info[2] = -1.0
@@ -148,35 +177,25 @@ def advance_rk4(y, t0, h, n_sub, n_samples, sample_dt, par, mass, inertia, kh, c
         for s in range(n_sub):
             t = t_row + s * h
             rhs(t, y, k1, par, mass, inertia, kh, ch, dmg, sp_t, sp_v, ld_t, ld_v, vimp,
-                diag, rot, frc, mom, wg)
+                diag, rot, frc, mom, wg, tc)
             if s == 0:
-                if ring_offset(y) > par[P_D]:
-                    info[0] = STATUS_DETACHED
-                    info[1] = t
-                    info[2] = -1
-                    info[3] = row
-                    return STATUS_DETACHED
-                bad = _max_penetration(diag, nc, par[P_MAXPEN])
-                if bad >= 0:
-                    info[0] = STATUS_PENETRATION
-                    info[1] = t
-                    info[2] = bad
-                    info[3] = row
-                    return STATUS_PENETRATION
+                status = sample_checks(t, y, diag, nc, par, info, row)
+                if status != STATUS_OK:
+                    return status
                 _record(t, y, k1, diag, rot, wg, par, out, row)
             _latch_impacts(diag, vimp, nc, floor)
             for i in range(n):
                 ytmp[i] = y[i] + 0.5 * h * k1[i]
             rhs(t + 0.5 * h, ytmp, k2, par, mass, inertia, kh, ch, dmg, sp_t, sp_v, ld_t,
-                ld_v, vimp, diag, rot, frc, mom, wg)
+                ld_v, vimp, diag, rot, frc, mom, wg, tc)
             for i in range(n):
                 ytmp[i] = y[i] + 0.5 * h * k2[i]
             rhs(t + 0.5 * h, ytmp, k3, par, mass, inertia, kh, ch, dmg, sp_t, sp_v, ld_t,
-                ld_v, vimp, diag, rot, frc, mom, wg)
+                ld_v, vimp, diag, rot, frc, mom, wg, tc)
             for i in range(n):
                 ytmp[i] = y[i] + h * k3[i]
             rhs(t + h, ytmp, k4, par, mass, inertia, kh, ch, dmg, sp_t, sp_v, ld_t, ld_v,
-                vimp, diag, rot, frc, mom, wg)
+                vimp, diag, rot, frc, mom, wg, tc)
             finite = True
             for i in range(n):
                 ytmp[i] = y[i] + h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
@@ -200,7 +219,7 @@ def advance_rk4(y, t0, h, n_sub, n_samples, sample_dt, par, mass, inertia, kh, c
                         y[(fb + 3 * (r - 1) + B_IN) * NB + S_W + 2] = om
     # Leave diag and the work arrays describing the final state.
     rhs(t0 + n_samples * sample_dt, y, k1, par, mass, inertia, kh, ch, dmg, sp_t, sp_v, ld_t,
-        ld_v, vimp, diag, rot, frc, mom, wg)
+        ld_v, vimp, diag, rot, frc, mom, wg, tc)
     return STATUS_OK
 
 
@@ -208,5 +227,6 @@ def advance_rk4(y, t0, h, n_sub, n_samples, sample_dt, par, mass, inertia, kh, c
 def evaluate(t, y, dy, par, mass, inertia, kh, ch, dmg, sp_t, sp_v, ld_t, ld_v, vimp, diag,
              rot, frc, mom, wg):
     """Evaluate the right-hand side once (for tests, statics and diagnostics)."""
+    tc = np.zeros((int(par[P_Z]), int(par[P_NRACE]) + 1, N_TC))
     return rhs(t, y, dy, par, mass, inertia, kh, ch, dmg, sp_t, sp_v, ld_t, ld_v, vimp, diag,
-               rot, frc, mom, wg)
+               rot, frc, mom, wg, tc)

@@ -16,6 +16,7 @@ import numpy as np
 
 from ..errors import IntegrationError, ModelError
 from ..kernels import layout as L
+from ..kernels.imex import advance_imex
 from ..kernels.reduced import (
     N_RED,
     N_RP,
@@ -170,17 +171,49 @@ class RunConfig:
 # RK4 is stable for an undamped oscillator while omega h < 2 sqrt(2) = 2.83; the margin covers
 # the contacts' share of the stiffness.
 RK4_OMEGA_H = 2.5
+# Leapfrog (the imex stepper's explicit part) is stable while omega h < 2; the same margin.
+LEAPFROG_OMEGA_H = 1.8
 
 
-def _check_coupling_step(model: Model, h: float) -> None:
-    """Refuse a flexible row coupling too stiff for the RK4 step (it would blow up at once)."""
+def resolve_method(spec: BearingSpec, fidelity: str, model: Model | None = None) -> str:
+    """
+    Return the integrator a run uses.
+
+    'reduced' for the reduced fidelity; for the full model solver.method, where 'auto' is
+    imex for ball bearings and rk4 for rollers (the roller kernel applies its eq. 6 traction
+    explicitly, so it keeps RK4's small step) and for a flexible row coupling too stiff for
+    the imex step (RK4's own, smaller step is checked later).
+    """
+    if fidelity == 'reduced':
+        return 'reduced'
+    method = spec.solver.method
+    rollers = spec.rolling_element.kind != 'ball'
+    if method == 'auto':
+        if rollers:
+            return 'rk4'
+        if model is not None and any(
+                omega * spec.solver.imex_time_step > LEAPFROG_OMEGA_H
+                for omega in coupling_frequencies(model).values()):
+            return 'rk4'
+        return 'imex'
+    if method == 'imex' and rollers:
+        raise ModelError(f"solver.method='imex' is for ball bearings: the "
+                         f"{spec.rolling_element.kind} roller contacts apply their traction "
+                         f"explicitly; use solver.method rk4 or auto.")
+    return method
+
+
+def _check_coupling_step(model: Model, h: float, method: str = 'rk4') -> None:
+    """Refuse a flexible row coupling too stiff for the step (it would blow up at once)."""
+    limit = LEAPFROG_OMEGA_H if method == 'imex' else RK4_OMEGA_H
     for key, omega in coupling_frequencies(model).items():
-        if omega * h > RK4_OMEGA_H:
+        if omega * h > limit:
             raise ModelError(
                 f"{key}: its stiffest mode, {omega:.4g} rad/s on the rows' masses, needs an "
-                f'RK4 step below {RK4_OMEGA_H / omega:.3g} s, but the step is {h:.4g} s '
-                f'(omega h = {omega * h:.3g} > {RK4_OMEGA_H}); lower solver.time_step or '
-                f'the stiffness (row_coupling: rigid is the limit of an infinite one).')
+                f'{method.upper()} step below {limit / omega:.3g} s, but the step is {h:.4g} s '
+                f'(omega h = {omega * h:.3g} > {limit}); lower solver.time_step '
+                f'(rk4) or solver.imex_time_step (imex), or the stiffness (row_coupling: '
+                f'rigid is the limit of an infinite one).')
 
 
 class Simulator:
@@ -210,11 +243,13 @@ class Simulator:
             raise ModelError(f'fidelity={config.fidelity!r} must be one of '
                              f'{", ".join(FIDELITIES)}.')
         self.fidelity = config.fidelity
-        h_max = spec.solver.time_step if self.fidelity == 'full' else spec.solver.reduced_time_step
+        self.method = resolve_method(spec, self.fidelity, self.model)
+        h_max = {'rk4': spec.solver.time_step, 'imex': spec.solver.imex_time_step,
+                 'reduced': spec.solver.reduced_time_step}[self.method]
         self.n_sub = max(1, int(math.ceil(self.sample_dt / h_max - 1e-9)))
         self.h = self.sample_dt / self.n_sub
         if self.fidelity == 'full':
-            _check_coupling_step(self.model, self.h)
+            _check_coupling_step(self.model, self.h, self.method)
         self._sp_t, self._sp_v = config.speed.arrays(1)
         self._ld_t, self._ld_v = config.load.arrays(6)
         z = self.model.z
@@ -238,6 +273,17 @@ class Simulator:
         self._wg = np.zeros((nbody, 3))
         n = self.y.size
         self._k = [np.zeros(n) for _ in range(5)]
+        if self.method == 'imex':
+            self._par = self.model.par.copy()
+            self._par[L.P_DEFER] = 1.0
+            self._par[L.P_VSLIPI] = spec.lubricant.imex_slip_velocity_floor
+            self._tc = np.zeros((z, n_race, L.N_TC))
+            self._tprev = np.zeros((z, 6))
+            self._w6 = [np.zeros(6) for _ in range(5)]
+            self._hm = np.zeros((6, 6))
+            self._fc = np.zeros((n_race, 4))
+            self._lin = np.zeros((n_race, 8))
+            self.newton = np.zeros(3)     # iterations, their maximum, unconverged solves
         self._info = np.zeros(4)
         self.counters = Counters()
         self.status = 'running'
@@ -363,6 +409,16 @@ class Simulator:
                                      self.sample_dt, m.par, self._rpar, m.kh, m.ch, m.dmg,
                                      self._sp_t, self._sp_v, self._ld_t, self._ld_v, k1, k2,
                                      k3, k4, ytmp, self._loads, out, self._info)
+        elif self.method == 'imex':
+            b6, x6, g6, dx, xt = self._w6
+            status = advance_imex(self.y, t0, self.h, self.n_sub, n_samples, self.sample_dt,
+                                  self._par, m.mass, m.inertia, m.kh, m.ch, m.dmg, self._sp_t,
+                                  self._sp_v, self._ld_t, self._ld_v, self.vimp, self.diag,
+                                  self._rot, self._frc, self._mom, self._wg, k1, self._tc,
+                                  self._tprev, b6, x6, g6, self._hm, self._fc, self._lin, dx,
+                                  xt, out,
+                                  self._info,
+                                  self.newton)
         else:
             status = advance_rk4(self.y, t0, self.h, self.n_sub, n_samples, self.sample_dt,
                                  m.par, m.mass, m.inertia, m.kh, m.ch, m.dmg, self._sp_t,
@@ -371,7 +427,7 @@ class Simulator:
                                  ytmp, out, self._info)
         done = int(self._info[3]) if status != STATUS_OK else n_samples
         self.counters.steps += done * self.n_sub
-        self.counters.rhs_evaluations += done * self.n_sub * 4
+        self.counters.rhs_evaluations += done * self.n_sub * (1 if self.method == 'imex' else 4)
         self.counters.samples += done
         block = self._block(t0, out[:done])
         self.sample_index += done

@@ -130,6 +130,10 @@ class Lubricant:
     # slope eta_0 exp(alpha p) / h_c that no explicit integrator can follow (NOTES-NUMERICS):
     # the reference slip v_ref = h_c tau_e / eta_eff is floored at this value.
     slip_velocity_floor: float = 0.02
+    # The same floor for the imex integrator, which solves the ball traction implicitly: it is
+    # no longer set by the step but by the signal, chosen where the statistics stop changing
+    # as it drops (README, Integrators).
+    imex_slip_velocity_floor: float = 2.0e-5
     # Rolling speed floor (m/s) used in the film-thickness formula so that h_c > 0 at rest.
     rolling_speed_floor: float = 1.0e-3
     # Upper limit of tau_e / p in eq. 5: at light loads p -> 0 and the Eyring limit would
@@ -170,10 +174,13 @@ class Housing:
 
 @dataclass(frozen=True)
 class Solver:
-    """Integrator settings (see README: fixed-step RK4)."""
+    """Integrator settings (see README, Integrators)."""
 
-    method: str = 'rk4'
-    time_step: float = 1.0e-6          # maximum step (s); the actual step divides 1/sample rate
+    # auto: imex for ball bearings, rk4 for rollers; rk4: classical Runge-Kutta, every force
+    # explicit; imex: leapfrog with the ball traction implicit per ball (kernels/imex.py).
+    method: str = 'auto'
+    time_step: float = 1.0e-6          # maximum RK4 step (s); the actual step divides 1/rate
+    imex_time_step: float = 5.0e-6     # maximum imex step (s), the Hertz contacts' limit
     # Maximum step of the reduced fidelity (s): it has no ball or traction modes, only the
     # ring on its contacts (a few kHz), which RK4 resolves with ~20 steps per period.
     reduced_time_step: float = 1.0e-5

@@ -1,0 +1,579 @@
+"""
+IMEX stepper of the full model: leapfrog, with the ball-race contacts implicit per ball.
+
+Explicit leapfrog (kick-drift-kick velocity Verlet) for every force except the ball-race
+contacts (normal force with its eq. 1 damper, traction), which are implicit per ball.
+
+Why (NOTES-NUMERICS, measured on this model, see README *Integrators*): the stiffest element of
+the model is the traction law, whose slip-relaxation eigenvalue grows as 1 / v_ref. With RK4
+the reference slip of eq. 5 had to be floored at 0.02 m/s and the step held at 1 us. Here the
+ball-race traction of eq. 4-5 with its drilling moment is solved by backward Euler for each
+ball over the kick, with the rings' surface velocities frozen (a ring is 250 times heavier
+than a ball, so the explicit reaction on it is stable: the stiff contact passes it at most the
+ball's momentum), and the step is limited by the Hertz contacts (ball on its races ~50 kHz:
+leapfrog needs omega h < 2), so the traction floor can drop a hundredfold. The ball-pocket
+friction stays explicit with its own regularisation (lubricant.slip_velocity_floor): the cage
+is only five balls heavy, and with nine balls stuck to it an explicit reaction would
+alternate and grow (measured: it blew up at 4 us when the pocket friction was implicit).
+Leapfrog keeps the 1-3 kHz ring resonance undamped (symplectic for the conservative part);
+velocity-dependent explicit forces (eq. 1 damping, pocket friction, the gap spring's damper,
+the film thickness) use the velocity half a step back.
+
+The implicit solve for ball j is the minimisation of the strictly convex
+
+    E(v, w) = m |v - b_v|^2 / 2 + I |w - b_w|^2 / 2 + h sum_c Phi_c(|s_c|) + h sum_c Psi_c(spin_c)
+
+with b_v, b_w the explicit kick (every other force), s_c the tangential slip at race contact c
+(linear in v, w), Phi_c = Q mu_a (s sinh^-1(s / v_ref) - sqrt(s^2 + v_ref^2) + v_ref) the
+dissipation potential of eq. 5 (its derivative is the traction Q mu_a sinh^-1(s / v_ref)) and
+Psi_c that of the drilling moment 3 mu Q a E(m) / 8 (Harris & Kotzalas, Advanced Concepts,
+eq. 7.13). Its gradient is the backward-Euler residual and its Hessian is symmetric positive
+definite, so Newton's method with a backtracking line search on E converges from any start
+however steep the law is; the reactions on the rings are equal and opposite, so momentum is
+exact.
+
+State convention: at the boundaries of a call y holds positions and velocities at the same
+time (the call opens and closes with a half kick); inside it the velocities lag by h / 2.
+"""
+
+import math
+
+from ._jit import jit
+from .layout import (
+    B_BALL0,
+    B_IN,
+    B_OUT,
+    NB,
+    P_D,
+    P_DEFER,
+    P_DRIVE,
+    P_FLEX,
+    P_FRIC,
+    P_INFREE,
+    P_NRACE,
+    P_OFIX,
+    P_ROLLER,
+    P_VIMP,
+    P_Z,
+    P_ZHOLD,
+    S_Q,
+    S_R,
+    S_V,
+    S_W,
+    TC_A,
+    TC_BODY,
+    TC_C,
+    TC_CN,
+    TC_EL,
+    TC_KS,
+    TC_MUA,
+    TC_N,
+    TC_Q,
+    TC_U,
+    TC_UN,
+    TC_VR,
+    TC_WN,
+)
+from .rhs import body_count, interp_pl, rhs
+from .stepper import (
+    STATUS_NONFINITE,
+    STATUS_OK,
+    _latch_impacts,
+    _record,
+    _renormalise,
+    sample_checks,
+)
+
+MAX_NEWTON = 60
+
+
+@jit
+def _contact_terms(tc, j, c, r_ball, x, h, g, hm, lin, hess):
+    """
+    Add race contact c's terms to E, its gradient and Hessian.
+
+    Adds the contact's share of h (Psi_n + Phi + Psi_s) (returned), its gradient (g) and
+    Hessian (hm, upper triangle; hess = 1 the Hessian, 2 a majorant of it, 0 none) at
+    x = (v, w) of ball j; return (energy, fx, fy, fz, m_spin): F the whole contact force on
+    the ball (normal and traction), m_spin the drilling moment along n. With hess = 1, lin[c]
+    gets the force's derivatives: the tangent-plane slip stiffness G (g00 g01 g02 g11 g12
+    g22), the drilling stiffness and the active normal damping.
+
+    The majorant replaces each concave law's tangent stiffness f' by its secant f / s (and
+    keeps the damper on an opening contact): its quadratic model lies above E, so its minimum
+    lowers E (a majorise-minimise step, the fallback when a Newton step overshoots a
+    near-Coulomb law).
+    """
+    nx, ny, nz = tc[j, c, TC_N], tc[j, c, TC_N + 1], tc[j, c, TC_N + 2]
+    # Normal force: the elastic part at these positions plus the eq. 1 damper at the new
+    # velocity, never pulling: potential el s_n + c s_n^2 / 2 while el + c s_n > 0.
+    el, cn = tc[j, c, TC_EL], tc[j, c, TC_CN]
+    s_n = x[0] * nx + x[1] * ny + x[2] * nz - tc[j, c, TC_UN]
+    fn = el + cn * s_n
+    if fn > 0.0:
+        energy = h * (el * s_n + 0.5 * cn * s_n * s_n)
+        cn_act = cn
+    else:
+        fn = 0.0
+        energy = -h * 0.5 * el * el / cn
+        cn_act = 0.0
+    fx, fy, fz = -fn * nx, -fn * ny, -fn * nz
+    g[0] += h * fn * nx
+    g[1] += h * fn * ny
+    g[2] += h * fn * nz
+    if hess > 0:
+        if hess == 1:
+            lin[c, 7] = cn_act
+        else:
+            cn_act = cn
+        hc = h * cn_act
+        hm[0, 0] += hc * nx * nx
+        hm[0, 1] += hc * nx * ny
+        hm[0, 2] += hc * nx * nz
+        hm[1, 1] += hc * ny * ny
+        hm[1, 2] += hc * ny * nz
+        hm[2, 2] += hc * nz * nz
+    q = tc[j, c, TC_Q]
+    if q <= 0.0:
+        if hess == 1:
+            for k in range(7):
+                lin[c, k] = 0.0
+        return energy, fx, fy, fz, 0.0
+    rx, ry, rz = r_ball * nx, r_ball * ny, r_ball * nz
+    # Slip s = P (v + w x r - u).
+    sx = x[0] + x[4] * rz - x[5] * ry - tc[j, c, TC_U]
+    sy = x[1] + x[5] * rx - x[3] * rz - tc[j, c, TC_U + 1]
+    sz = x[2] + x[3] * ry - x[4] * rx - tc[j, c, TC_U + 2]
+    sn = sx * nx + sy * ny + sz * nz
+    sx, sy, sz = sx - sn * nx, sy - sn * ny, sz - sn * nz
+    s2 = sx * sx + sy * sy + sz * sz
+    sm = math.sqrt(s2)
+    mu_a, vr = tc[j, c, TC_MUA], tc[j, c, TC_VR]
+    k = q * mu_a
+    root = math.sqrt(s2 + vr * vr)
+    xr = sm / vr
+    ash = math.asinh(xr)
+    energy += h * k * (sm * ash - root + vr)             # eq. 5 potential
+    fps = k / vr if xr < 1e-6 else k * ash / sm          # f / s
+    fp = k / root                                        # f'
+    # Traction on the ball, F = -(f / s) s.
+    tx, ty, tz = -fps * sx, -fps * sy, -fps * sz
+    fx += tx
+    fy += ty
+    fz += tz
+    g[0] -= h * tx
+    g[1] -= h * ty
+    g[2] -= h * tz
+    g[3] -= h * (ry * tz - rz * ty)
+    g[4] -= h * (rz * tx - rx * tz)
+    g[5] -= h * (rx * ty - ry * tx)
+    # Drilling moment (Harris & Kotzalas, Advanced Concepts, eq. 7.13) with the eq. 5 law at
+    # the slip speed a |spin|.
+    ks = tc[j, c, TC_KS] * k
+    a = tc[j, c, TC_A]
+    sp = x[3] * nx + x[4] * ny + x[5] * nz - tc[j, c, TC_WN]
+    xs = a * sp / vr
+    ash_s = math.asinh(xs)
+    rs = math.sqrt(xs * xs + 1.0)
+    energy += h * ks * (vr / a) * (xs * ash_s - rs + 1.0)
+    ms = -ks * ash_s
+    g[3] -= h * ms * nx
+    g[4] -= h * ms * ny
+    g[5] -= h * ms * nz
+    spin_k = ks * a / (vr * rs)
+    if hess == 2 and sp != 0.0:
+        spin_k = max(spin_k, ks * ash_s / sp)
+    if hess > 0:
+        # G = f/s P + (f' - f/s) u u^T in the tangent plane (P = I - n n^T, u = s / |s|);
+        # with r = R n and t = u x n the blocks are G, -G [r]x = -R (f/s [n]x + d u t^T) and
+        # -[r]x G [r]x = R^2 (f/s P + d t t^T).
+        d = fp - fps if hess == 1 else 0.0
+        if sm > 0.0:
+            ux, uy, uz = sx / sm, sy / sm, sz / sm
+        else:
+            ux, uy, uz = 0.0, 0.0, 0.0
+        tx, ty, tz = uy * nz - uz * ny, uz * nx - ux * nz, ux * ny - uy * nx
+        p00, p01, p02 = 1.0 - nx * nx, -nx * ny, -nx * nz
+        p11, p12, p22 = 1.0 - ny * ny, -ny * nz, 1.0 - nz * nz
+        g00 = fps * p00 + d * ux * ux
+        g01 = fps * p01 + d * ux * uy
+        g02 = fps * p02 + d * ux * uz
+        g11 = fps * p11 + d * uy * uy
+        g12 = fps * p12 + d * uy * uz
+        g22 = fps * p22 + d * uz * uz
+        if hess == 1:
+            lin[c, 0], lin[c, 1], lin[c, 2] = g00, g01, g02
+            lin[c, 3], lin[c, 4], lin[c, 5] = g11, g12, g22
+            lin[c, 6] = spin_k
+        hm[0, 0] += h * g00
+        hm[0, 1] += h * g01
+        hm[0, 2] += h * g02
+        hm[1, 1] += h * g11
+        hm[1, 2] += h * g12
+        hm[2, 2] += h * g22
+        hr = h * r_ball
+        hf = hr * fps
+        hd = hr * d
+        hm[0, 3] -= hd * ux * tx
+        hm[0, 4] -= -hf * nz + hd * ux * ty
+        hm[0, 5] -= hf * ny + hd * ux * tz
+        hm[1, 3] -= hf * nz + hd * uy * tx
+        hm[1, 4] -= hd * uy * ty
+        hm[1, 5] -= -hf * nx + hd * uy * tz
+        hm[2, 3] -= -hf * ny + hd * uz * tx
+        hm[2, 4] -= hf * nx + hd * uz * ty
+        hm[2, 5] -= hd * uz * tz
+        hr2 = hr * r_ball
+        hf2 = hr2 * fps
+        hd2 = hr2 * d
+        hs = h * spin_k
+        hm[3, 3] += hf2 * p00 + hd2 * tx * tx + hs * nx * nx
+        hm[3, 4] += hf2 * p01 + hd2 * tx * ty + hs * nx * ny
+        hm[3, 5] += hf2 * p02 + hd2 * tx * tz + hs * nx * nz
+        hm[4, 4] += hf2 * p11 + hd2 * ty * ty + hs * ny * ny
+        hm[4, 5] += hf2 * p12 + hd2 * ty * tz + hs * ny * nz
+        hm[5, 5] += hf2 * p22 + hd2 * tz * tz + hs * nz * nz
+    return energy, fx, fy, fz, ms
+
+
+@jit
+def _energy(tc, j, nslot, r_ball, x, b, m, inert, h, g, hm, fc, lin, hess):
+    """
+    Return E at x, with its gradient (g) and Hessian (hm, upper triangle).
+
+    hess as in _contact_terms; fc[c] gets contact c's force on the ball and drilling moment
+    (fx, fy, fz, m_spin), 0 if open.
+    """
+    e = 0.0
+    for k in range(3):
+        dv = x[k] - b[k]
+        dw = x[3 + k] - b[3 + k]
+        e += 0.5 * (m * dv * dv + inert * dw * dw)
+        g[k] = m * dv
+        g[3 + k] = inert * dw
+    if hess > 0:
+        for r in range(6):
+            for c in range(6):
+                hm[r, c] = 0.0
+            hm[r, r] = m if r < 3 else inert
+    for c in range(nslot):
+        if tc[j, c, TC_EL] > 0.0:
+            ec, fx, fy, fz, ms = _contact_terms(tc, j, c, r_ball, x, h, g, hm, lin, hess)
+            e += ec
+            fc[c, 0], fc[c, 1], fc[c, 2], fc[c, 3] = fx, fy, fz, ms
+        else:
+            fc[c, 0], fc[c, 1], fc[c, 2], fc[c, 3] = 0.0, 0.0, 0.0, 0.0
+    return e
+
+
+@jit
+def _cholesky_solve(hm, g, dx):
+    """Dx = -H^-1 g for the symmetric positive definite H (upper triangle of hm)."""
+    for i in range(6):                      # hm <- L^T in its upper triangle
+        s = hm[i, i]
+        for k in range(i):
+            s -= hm[k, i] * hm[k, i]
+        d = math.sqrt(s)
+        hm[i, i] = d
+        for jj in range(i + 1, 6):
+            s = hm[i, jj]
+            for k in range(i):
+                s -= hm[k, i] * hm[k, jj]
+            hm[i, jj] = s / d
+    for i in range(6):                      # L y = -g
+        s = -g[i]
+        for k in range(i):
+            s -= hm[k, i] * dx[k]
+        dx[i] = s / hm[i, i]
+    for i in range(5, -1, -1):              # L^T dx = y
+        s = dx[i]
+        for k in range(i + 1, 6):
+            s -= hm[i, k] * dx[k]
+        dx[i] = s / hm[i, i]
+
+
+@jit
+def _linear_update(tc, j, nslot, r_ball, fc, lin, dx):
+    """Fc += the contact forces' change over the step dx, from their derivatives in lin."""
+    for c in range(nslot):
+        if tc[j, c, TC_EL] <= 0.0:
+            continue
+        nx, ny, nz = tc[j, c, TC_N], tc[j, c, TC_N + 1], tc[j, c, TC_N + 2]
+        rx, ry, rz = r_ball * nx, r_ball * ny, r_ball * nz
+        # Change of the contact-point velocity, dv + dw x r.
+        ux = dx[0] + dx[4] * rz - dx[5] * ry
+        uy = dx[1] + dx[5] * rx - dx[3] * rz
+        uz = dx[2] + dx[3] * ry - dx[4] * rx
+        dn = (dx[0] * nx + dx[1] * ny + dx[2] * nz) * lin[c, 7]
+        fc[c, 0] -= lin[c, 0] * ux + lin[c, 1] * uy + lin[c, 2] * uz + dn * nx
+        fc[c, 1] -= lin[c, 1] * ux + lin[c, 3] * uy + lin[c, 4] * uz + dn * ny
+        fc[c, 2] -= lin[c, 2] * ux + lin[c, 4] * uy + lin[c, 5] * uz + dn * nz
+        fc[c, 3] -= lin[c, 6] * (dx[3] * nx + dx[4] * ny + dx[5] * nz)
+
+
+@jit
+def solve_ball(tc, j, nslot, r_ball, b, x, m, inert, h, g, hm, fc, lin, dx, xt, tol):
+    """
+    Minimise E for ball j from the start x; return the Newton iterations used.
+
+    MAX_NEWTON + 1 if not converged. A Newton step that does not lower E enough (it overshoots a
+    near-Coulomb law from a large slip) is replaced by the majorise-minimise step, which
+    always lowers E. The last Newton step, once below tol (a few hundredths of v_ref), is
+    taken on the linearised forces: x becomes x + dx and fc the linearised contact forces
+    there, which satisfy the linearised backward-Euler equation exactly. The caller kicks the
+    ball and the rings with fc, so the two impulses are equal and opposite.
+    """
+    e = _energy(tc, j, nslot, r_ball, x, b, m, inert, h, g, hm, fc, lin, 1)
+    for it in range(MAX_NEWTON):
+        _cholesky_solve(hm, g, dx)
+        slope = 0.0
+        step = 0.0
+        for k in range(6):
+            slope += g[k] * dx[k]
+            step = max(step, abs(dx[k]) * (1.0 if k < 3 else r_ball))
+        if step < tol:
+            _linear_update(tc, j, nslot, r_ball, fc, lin, dx)
+            for k in range(6):
+                x[k] += dx[k]
+            return it + 1
+        for k in range(6):
+            xt[k] = x[k] + dx[k]
+        e_new = _energy(tc, j, nslot, r_ball, xt, b, m, inert, h, g, hm, fc, lin, 1)
+        if e_new > e + 1e-4 * slope:
+            _energy(tc, j, nslot, r_ball, x, b, m, inert, h, g, hm, fc, lin, 2)
+            _cholesky_solve(hm, g, dx)
+            alpha = 1.0
+            for _ in range(30):             # a safeguard: the full step lowers E already
+                for k in range(6):
+                    xt[k] = x[k] + alpha * dx[k]
+                e_new = _energy(tc, j, nslot, r_ball, xt, b, m, inert, h, g, hm, fc, lin, 1)
+                if e_new <= e:
+                    break
+                alpha *= 0.5
+        for k in range(6):
+            x[k] = xt[k]
+        e = e_new
+    return MAX_NEWTON + 1
+
+
+@jit
+def _quat_advance(y, o, w1, w2, w3, h):
+    """Q <- q (x) exp(h w / 2) for the body-frame angular velocity w held over the step."""
+    th2 = (w1 * w1 + w2 * w2 + w3 * w3) * h * h
+    if th2 < 1e-6:
+        c = 1.0 - th2 / 8.0 + th2 * th2 / 384.0
+        s = 0.5 * h * (1.0 - th2 / 24.0 + th2 * th2 / 1920.0)
+    else:
+        th = math.sqrt(th2)
+        c = math.cos(0.5 * th)
+        s = math.sin(0.5 * th) * h / th
+    bx, by, bz = s * w1, s * w2, s * w3
+    qw, qx, qy, qz = y[o], y[o + 1], y[o + 2], y[o + 3]
+    y[o] = qw * c - qx * bx - qy * by - qz * bz
+    y[o + 1] = qw * bx + qx * c + qy * bz - qz * by
+    y[o + 2] = qw * by - qx * bz + qy * c + qz * bx
+    y[o + 3] = qw * bz + qx * by - qy * bx + qz * c
+
+
+@jit
+def _kick(t, t_vel, y, dy, hk, par, mass, inertia, kh, ch, dmg, sp_t, sp_v, ld_t, ld_v, vimp, diag,
+          rot, frc, mom, wg, tc, tprev, b6, x6, g6, hm, fc, lin, dx, xt, stats):
+    """
+    Evaluate the forces at the positions in y and kick every velocity by hk.
+
+    Forces at the positions in y (velocities as they are), then a kick of length hk: every
+    body's velocity gets hk times its explicit acceleration, the balls' with their traction
+    solved implicitly and the reactions on rings and cage. dy holds the kick accelerations.
+    t_vel: the time the kicked velocities belong to (the imposed shaft speed is taken there).
+    """
+    rhs(t, y, dy, par, mass, inertia, kh, ch, dmg, sp_t, sp_v, ld_t, ld_v, vimp, diag, rot,
+        frc, mom, wg, tc)
+    z = int(par[P_Z])
+    n_race = int(par[P_NRACE])
+    nslot = n_race
+    r_ball = 0.5 * par[P_D]
+    nbody = body_count(par)
+    fb = int(par[P_FLEX])
+    nc = (n_race + 1) * z
+    implicit = par[P_DEFER] > 0.5 and par[P_FRIC] > 0.5 and par[P_ROLLER] < 0.5
+    for b in range(nbody):
+        for k in range(3):
+            frc[b, k] = 0.0
+            mom[b, k] = 0.0
+    if implicit:
+        for j in range(z):
+            bj = B_BALL0 + j
+            o = bj * NB
+            m, inert = mass[bj], inertia[bj, 0]
+            any_contact = False
+            for c in range(nslot):
+                if tc[j, c, TC_EL] > 0.0:
+                    any_contact = True
+            # Explicit kick in the bearing frame (a sphere has no gyroscopic term).
+            for k in range(3):
+                b6[k] = y[o + S_V + k] + hk * dy[o + S_V + k]
+                wgo = wg[bj, k]
+                ab = (rot[bj, k, 0] * dy[o + S_W] + rot[bj, k, 1] * dy[o + S_W + 1]
+                      + rot[bj, k, 2] * dy[o + S_W + 2])
+                b6[3 + k] = wgo + hk * ab
+            if any_contact:
+                for k in range(3):
+                    x6[k] = b6[k] + hk * tprev[j, k] / m
+                    x6[3 + k] = b6[3 + k] + hk * tprev[j, 3 + k] / inert
+                # Linearising the last step errs by (step / v_ref)^2 / 2 of mu_a Q at most.
+                tol = 1e-4                       # m/s
+                for c in range(nslot):
+                    if tc[j, c, TC_Q] > 0.0:
+                        tol = min(tol, 0.03 * tc[j, c, TC_VR])
+                its = solve_ball(tc, j, nslot, r_ball, b6, x6, m, inert, hk, g6, hm, fc,
+                                 lin, dx, xt, tol)
+                stats[0] += its
+                stats[1] = max(stats[1], its)
+                if its > MAX_NEWTON:
+                    stats[2] += 1
+                # Kick the ball with the contact forces at x6 and the rings with their
+                # reactions (equal and opposite impulses).
+                fsx, fsy, fsz, msx, msy, msz = 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
+                for c in range(nslot):
+                    if tc[j, c, TC_EL] <= 0.0:
+                        continue
+                    fx, fy, fz, ms = fc[c, 0], fc[c, 1], fc[c, 2], fc[c, 3]
+                    nx, ny, nz = tc[j, c, TC_N], tc[j, c, TC_N + 1], tc[j, c, TC_N + 2]
+                    rx, ry, rz = r_ball * nx, r_ball * ny, r_ball * nz
+                    fsx += fx
+                    fsy += fy
+                    fsz += fz
+                    msx += ry * fz - rz * fy + ms * nx
+                    msy += rz * fx - rx * fz + ms * ny
+                    msz += rx * fy - ry * fx + ms * nz
+                    cb = int(tc[j, c, TC_BODY])
+                    cx, cy, cz = tc[j, c, TC_C], tc[j, c, TC_C + 1], tc[j, c, TC_C + 2]
+                    frc[cb, 0] -= fx
+                    frc[cb, 1] -= fy
+                    frc[cb, 2] -= fz
+                    mom[cb, 0] -= cy * fz - cz * fy + ms * nx
+                    mom[cb, 1] -= cz * fx - cx * fz + ms * ny
+                    mom[cb, 2] -= cx * fy - cy * fx + ms * nz
+                tprev[j, 0], tprev[j, 1], tprev[j, 2] = fsx, fsy, fsz
+                tprev[j, 3], tprev[j, 4], tprev[j, 5] = msx, msy, msz
+                x6[0] = b6[0] + hk * fsx / m
+                x6[1] = b6[1] + hk * fsy / m
+                x6[2] = b6[2] + hk * fsz / m
+                x6[3] = b6[3] + hk * msx / inert
+                x6[4] = b6[4] + hk * msy / inert
+                x6[5] = b6[5] + hk * msz / inert
+            else:
+                for k in range(6):
+                    x6[k] = b6[k]
+                    tprev[j, k] = 0.0
+            for k in range(3):
+                dy[o + S_V + k] = (x6[k] - y[o + S_V + k]) / hk
+                y[o + S_V + k] = x6[k]
+            # Back to the body frame.
+            for k in range(3):
+                wb = rot[bj, 0, k] * x6[3] + rot[bj, 1, k] * x6[4] + rot[bj, 2, k] * x6[5]
+                dy[o + S_W + k] = (wb - y[o + S_W + k]) / hk
+                y[o + S_W + k] = wb
+    # Rings and cage: explicit kick plus the traction reactions, with the constraints of rhs.
+    omega_next, _ = interp_pl(t_vel, sp_t, sp_v, 0)
+    for b in range(nbody):
+        if b >= B_BALL0 and (fb == 0 or b < fb):
+            continue
+        o = b * NB
+        if b == B_OUT and par[P_OFIX] > 0.5:
+            continue
+        inner = b == B_IN or (fb > 0 and b >= fb and (b - fb) % 3 == B_IN)
+        held = inner and par[P_INFREE] < 0.5
+        m = mass[b]
+        if not held:
+            for k in range(3):
+                if k == 2 and inner and par[P_ZHOLD] > 0.5:
+                    continue
+                dy[o + S_V + k] += frc[b, k] / m
+        # Reaction moment in the body frame.
+        for k in range(3):
+            mb = rot[b, 0, k] * mom[b, 0] + rot[b, 1, k] * mom[b, 1] + rot[b, 2, k] * mom[b, 2]
+            if k < 2 and held:
+                continue
+            if k == 2 and inner and par[P_DRIVE] > 0.5:
+                if b == B_IN or fb > 0:
+                    diag[3 * nc] -= mb
+                continue
+            dy[o + S_W + k] += mb / inertia[b, k]
+        for k in range(3):
+            y[o + S_V + k] += hk * dy[o + S_V + k]
+            y[o + S_W + k] += hk * dy[o + S_W + k]
+        if inner and par[P_DRIVE] > 0.5:
+            y[o + S_W + 2] = omega_next
+    if not implicit:
+        # Rollers: every element explicit (their traction is in rhs).
+        for b in range(B_BALL0, B_BALL0 + z):
+            o = b * NB
+            for k in range(3):
+                y[o + S_V + k] += hk * dy[o + S_V + k]
+                y[o + S_W + k] += hk * dy[o + S_W + k]
+
+
+@jit
+def _drift(y, h, par):
+    nbody = body_count(par)
+    for b in range(nbody):
+        if b == B_OUT and par[P_OFIX] > 0.5:
+            continue
+        o = b * NB
+        for k in range(3):
+            y[o + S_R + k] += h * y[o + S_V + k]
+        _quat_advance(y, o + S_Q, y[o + S_W], y[o + S_W + 1], y[o + S_W + 2], h)
+    _renormalise(y, nbody)
+
+
+@jit
+def advance_imex(y, t0, h, n_sub, n_samples, sample_dt, par, mass, inertia, kh, ch, dmg,
+                 sp_t, sp_v, ld_t, ld_v, vimp, diag, rot, frc, mom, wg, dy, tc, tprev, b6, x6,
+                 g6, hm, fc, lin, dx, xt, out, info, stats):
+    """
+    Advance y from t0 through n_samples sample intervals of n_sub leapfrog steps of size h.
+
+    The arguments and ``info`` are those of :func:`stepper.advance_rk4` (par must have
+    P_DEFER set); tc (z, n_race, N_TC) is the traction table, tprev (z, 6) each ball's
+    last traction force and moment (the Newton start), b6, x6, g6, dx, xt (6,) and hm (6, 6)
+    work arrays, fc (n_race, 4) the contact forces of one ball, lin (n_race, 8) their
+    derivatives; stats (3,) accumulates Newton iterations, their maximum and the solves that
+    did not converge. Returns the status (0 ok, 1 non-finite, 2 penetration, 3 detached).
+    """
+    z = int(par[P_Z])
+    nc = (int(par[P_NRACE]) + 1) * z
+    n = y.shape[0]
+    floor = par[P_VIMP]
+    info[0] = 0.0
+    info[1] = 0.0
+    info[2] = -1.0
+    info[3] = n_samples
+    for row in range(n_samples):
+        t_row = t0 + row * sample_dt
+        for s in range(n_sub):
+            t = t_row + s * h
+            hk = 0.5 * h if row == 0 and s == 0 else h
+            _kick(t, t + 0.5 * h, y, dy, hk, par, mass, inertia, kh, ch, dmg, sp_t,
+                  sp_v, ld_t, ld_v, vimp, diag, rot, frc, mom, wg, tc, tprev, b6, x6, g6, hm,
+                  fc, lin, dx, xt, stats)
+            if s == 0:
+                status = sample_checks(t, y, diag, nc, par, info, row)
+                if status != STATUS_OK:
+                    return status
+                _record(t, y, dy, diag, rot, wg, par, out, row)
+            _latch_impacts(diag, vimp, nc, floor)
+            _drift(y, h, par)
+            for i in range(n):
+                if not math.isfinite(y[i]):
+                    info[0] = STATUS_NONFINITE
+                    info[1] = t + h
+                    info[2] = i
+                    info[3] = row + 1
+                    return STATUS_NONFINITE
+    # Closing half kick: velocities at the same time as the positions again.
+    t_end = t0 + n_samples * sample_dt
+    _kick(t_end, t_end, y, dy, 0.5 * h, par, mass, inertia, kh, ch, dmg, sp_t,
+          sp_v, ld_t, ld_v, vimp, diag, rot, frc, mom, wg, tc, tprev, b6, x6, g6, hm, fc, lin,
+          dx, xt, stats)
+    return STATUS_OK
