@@ -4,6 +4,7 @@ Analysis of vibration records: spectra, envelope spectra, fault-frequency detect
 Depends on numpy, scipy and (for :func:`plot_report` only, imported lazily) matplotlib.
 """
 
+from reb_ros.analysis.compare import Comparison, Targets, compare_records
 from reb_ros.analysis.envelope import (
     BandChoice,
     band_kurtosis,
@@ -24,6 +25,7 @@ from reb_ros.analysis.spectra import AnalysisError, amplitude_spectrum, band_lev
 
 __all__ = [
     'Record',
+    'Comparison', 'compare_records', 'Targets',
     'amplitude_spectrum', 'AnalysisError', 'AnalysisReport', 'analyze', 'band_kurtosis',
     'band_level_db', 'BandChoice', 'candidate_bands', 'detected_families', 'envelope_signal',
     'envelope_spectrum', 'find_fault_peaks', 'harmonic_frequency_estimate', 'mean_after',
