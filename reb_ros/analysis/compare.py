@@ -35,6 +35,9 @@ from reb_ros.analysis.spectra import AnalysisError
 HARMONICS = (1, 2, 3)
 #: Default relative half-width of the envelope peak search window around k * f_expected.
 PEAK_WINDOW = 0.03
+#: Fewest spectrum bins across the narrowest (k = 1) search window: the envelope spectrum is
+#: zero-padded at least this finely (more than its default 8x for short records).
+MIN_WINDOW_BINS = 16
 
 
 @dataclass(frozen=True)
@@ -274,7 +277,9 @@ def compare_records(
     peaks = {}
     for name, rec in (('test', test), ('ref', ref)):
         x, fs = _axis_after(rec, float(skip), axis)
-        f, env, _ = envelope_spectrum(x, fs, band=band)
+        # Zero padding fine enough for MIN_WINDOW_BINS bins across the k = 1 window.
+        pad = max(8, math.ceil(MIN_WINDOW_BINS * fs / (2.0 * window * f0 * x.size)))
+        f, env, _ = envelope_spectrum(x, fs, band=band, pad=pad)
         peaks[name] = [envelope_peak(f, env, k * f0, window) for k in HARMONICS]
 
     keys = [k for k in rep_ref.psd_band_db if k in rep_test.psd_band_db]

@@ -1,0 +1,429 @@
+"""
+Speed and accuracy of each integrator / fidelity row, against a small-step reference run.
+
+Bearings (``--bearings``, default ``er16k,nj305,skf61912``) and their operating points:
+
+- ``er16k``: 200 rpm, 1600 N radial (the paper's first case study);
+- any other bearing: 1000 rpm under its default load (``reb_ros.sim.simulator.default_load``).
+
+Every run has an outer-race spall ``Defect('outer', 0.0847, 0.13e-3)`` so that the envelope
+spectrum has BPFO peaks. Rows per bearing:
+
+- ``full/imex``: the full model, ``solver.method = 'imex'`` at ``--imex-step`` (only where
+  ``'imex'`` is in ``reb_ros.spec.load.METHODS``; otherwise the row is skipped with a note);
+- ``full/rk4``: the full model, RK4 at ``--rk4-step`` (today's scheme, 1e-6 s);
+- ``reduced``: where ``available_fidelities(spec)`` has it, at ``solver.reduced_time_step``.
+
+Each row's accuracy (``reb_ros.analysis.compare.compare_records``, fault family ``bpfo``) is
+measured against a reference run of the same fidelity: ``full/ref`` is RK4 at
+``--ref-step-full`` (2.5e-7 s), ``reduced/ref`` the reduced model at its step divided by
+``--ref-divisor`` (4). The model is chaotic; two runs agree only statistically, so the
+figures are differences of statistics (cage speed, octave PSD levels, envelope peaks at
+1..3 x BPFO in the reference's demodulation band, RMS), and the targets are envelope peaks
+within 1 % (frequency and amplitude), PSD band levels within 1 dB, cage speed within 0.1 %.
+
+Every run (references included) is its own child process (``--row``), one after the other,
+so that peak RSS (``resource.getrusage``) and the JIT time are the row's own. Per row: the
+step actually used (it divides the sample interval), steps per second and real-time factor
+(simulated s per wall s of the timed advance, one core, JIT excluded), the time of
+``Simulator()`` and of the first ``advance(1)`` (the JIT compile, or its load from numba's
+cache: the table says which; ``--cold`` gives each row an empty cache), and peak RSS. The
+ratio of each row's RTF to the bearing's ``full/rk4`` row is the before/after figure.
+
+Run: ``PYTHONPATH=. /tmp/dev/bin/python bench/bench_speed.py [--duration 2] [--skip 0.3]
+[--bearings er16k] [--json]``. The default (3 bearings, 2 s each, RK4 references at
+2.5e-7 s) takes long; ``--duration 0.5 --bearings er16k`` is a quick check.
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import json
+import math
+import os
+import platform
+import shlex
+import subprocess
+import sys
+import tempfile
+import time
+
+SAMPLE_RATE = 10240.0
+BLOCK = 1024
+FAMILY = 'bpfo'
+DEFECT = ('outer', 0.0847, 0.13e-3)
+DEFAULT_BEARINGS = ('er16k', 'nj305', 'skf61912')
+
+
+def operating_point(name: str, spec) -> tuple[float, float, float]:
+    """Return (speed rpm, radial N, axial N) of the bearing's runs (module docstring)."""
+    from reb_ros.sim.simulator import default_load
+
+    if name == 'er16k':
+        return 200.0, 1600.0, 0.0
+    radial, axial = default_load(spec)
+    return 1000.0, float(radial), float(axial)
+
+
+def _kernel_cache_stats() -> dict:
+    """Sum numba's cache hits and misses over every compiled kernel of reb_ros.kernels."""
+    import importlib
+    import pkgutil
+
+    import reb_ros.kernels as kernels
+
+    hits = misses = 0
+    seen = set()
+    for info in pkgutil.iter_modules(kernels.__path__):
+        mod = importlib.import_module(f'reb_ros.kernels.{info.name}')
+        for obj in vars(mod).values():
+            stats = getattr(obj, 'stats', None)
+            if stats is None or id(obj) in seen or not hasattr(stats, 'cache_hits'):
+                continue
+            seen.add(id(obj))
+            hits += int(sum(stats.cache_hits.values()))
+            misses += int(sum(stats.cache_misses.values()))
+    return {'cache_hits': hits, 'cache_misses': misses}
+
+
+def _cache_files(path: str) -> int:
+    if not os.path.isdir(path):
+        return 0
+    return sum(1 for _, _, fs in os.walk(path) for f in fs if f.endswith('.nbi'))
+
+
+def _jit_source(cached_files: int, stats: dict) -> str:
+    """Say where the first call's kernels came from: compiled, numba's cache or both."""
+    if stats['cache_misses'] == 0 and stats['cache_hits'] > 0:
+        return 'cache'
+    if stats['cache_hits'] == 0:
+        return 'cold' if cached_files == 0 else 'compiled'
+    return 'partly cached'
+
+
+def run_row(job: dict) -> dict:
+    """Run one row in this process (the ``--row`` child); save its record; return timings."""
+    import resource
+
+    import numpy as np
+
+    t0 = time.perf_counter()
+    from numba.core import config as numba_config
+
+    from reb_ros.model.build import Defect
+    from reb_ros.sim.simulator import RunConfig, Simulator, constant
+    from reb_ros.spec import load_spec
+    import_s = time.perf_counter() - t0
+    cache_dir = numba_config.CACHE_DIR
+    cached_before = _cache_files(cache_dir)
+
+    spec = load_spec(job['bearing'])
+    solver = spec.solver
+    if job['fidelity'] == 'full':
+        solver = dataclasses.replace(solver, method=job['method'], time_step=job['step'])
+    else:
+        solver = dataclasses.replace(solver, reduced_time_step=job['step'])
+    spec = dataclasses.replace(spec, solver=solver)
+    rpm, radial, axial = job['rpm'], job['radial'], job['axial']
+    config = RunConfig(speed=constant(rpm * math.pi / 30.0),
+                       load=constant([0.0, -radial, axial, 0.0, 0.0, 0.0], 6),
+                       sample_rate=SAMPLE_RATE, defects=(Defect(*DEFECT),),
+                       fidelity=job['fidelity'])
+    t1 = time.perf_counter()
+    sim = Simulator(spec, config)
+    build_s = time.perf_counter() - t1
+    t2 = time.perf_counter()
+    blocks = [sim.advance(1)]
+    first_call_s = time.perf_counter() - t2
+    cache = _kernel_cache_stats()
+
+    n_total = int(round(job['duration'] * SAMPLE_RATE))
+    done = 1
+    wall = cpu = 0.0
+    while done < n_total:
+        n = min(BLOCK, n_total - done)
+        w0, c0 = time.perf_counter(), time.process_time()
+        blocks.append(sim.advance(n))
+        wall += time.perf_counter() - w0
+        cpu += time.process_time() - c0
+        done += n
+    timed_samples = done - 1
+    t = np.concatenate([b.times for b in blocks])
+    np.savez(job['out'], t=t, acc=np.concatenate([b.acceleration for b in blocks]),
+             cage=np.concatenate([b.cage_speed for b in blocks]),
+             shaft=np.concatenate([b.shaft_speed for b in blocks]))
+    steps = timed_samples * sim.n_sub
+    simulated = timed_samples * sim.sample_dt
+    return {
+        'bearing': job['bearing'], 'row': job['row'], 'fidelity': job['fidelity'],
+        'method': job['method'], 'step_max_s': job['step'], 'step_s': sim.h,
+        'steps_per_sample': sim.n_sub, 'simulated_s': simulated, 'wall_s': wall, 'cpu_s': cpu,
+        'steps_per_s': steps / wall if wall > 0 else float('nan'),
+        'rtf': simulated / wall if wall > 0 else float('nan'),
+        'rtf_cpu': simulated / cpu if cpu > 0 else float('nan'),
+        'import_s': import_s, 'build_s': build_s, 'first_call_s': first_call_s,
+        'jit_source': _jit_source(cached_before, cache),
+        'jit_cache': cache, 'numba_cache_dir': cache_dir,
+        # Linux reports ru_maxrss in KiB.
+        'peak_rss_mb': resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0,
+        'speed_rpm': rpm, 'load_n': [radial, axial],
+    }
+
+
+def _child(job: dict, cold: bool, timeout: float | None) -> dict:
+    """Run one row in a child process; return its result or an ``error`` entry."""
+    env = dict(os.environ)
+    tmp = None
+    if cold:
+        tmp = tempfile.TemporaryDirectory(prefix='reb_bench_speed_numba_')
+        env['NUMBA_CACHE_DIR'] = tmp.name
+    cmd = [sys.executable, os.path.abspath(__file__), '--row', json.dumps(job)]
+    try:
+        proc = subprocess.run(cmd, env=env, capture_output=True, text=True, check=False,
+                              timeout=timeout)
+    except subprocess.TimeoutExpired:
+        return {**job, 'error': f'timed out after {timeout:g} s'}
+    finally:
+        if tmp is not None:
+            tmp.cleanup()
+    lines = proc.stdout.strip().splitlines()
+    if proc.returncode != 0 or not lines:
+        err = proc.stderr.strip().splitlines()
+        return {**job, 'error': err[-1] if err else f'exit status {proc.returncode}'}
+    return json.loads(lines[-1])
+
+
+def _load_record(path: str):
+    import numpy as np
+
+    from reb_ros.analysis import Record
+
+    d = np.load(path)
+    t = d['t']
+    return Record(sample_rate=SAMPLE_RATE, vibration_t=t, vibration=d['acc'], cage_t=t,
+                  cage_speed=d['cage'], shaft_t=t, shaft_speed=d['shaft'])
+
+
+def plan(name: str, args: argparse.Namespace) -> tuple[list[dict], list[str]]:
+    """Return the jobs (references first) of one bearing, and the notes on skipped rows."""
+    from reb_ros.sim.fidelity import available_fidelities
+    from reb_ros.spec import load_spec
+    from reb_ros.spec.load import METHODS
+
+    spec = load_spec(name)
+    rpm, radial, axial = operating_point(name, spec)
+    base = {'bearing': name, 'rpm': rpm, 'radial': radial, 'axial': axial,
+            'duration': args.duration}
+    ref_duration = args.ref_duration if args.ref_duration is not None else args.duration
+    jobs, notes = [], []
+    wanted = set(args.rows.split(',')) if args.rows else None
+
+    def want(row: str) -> bool:
+        return wanted is None or row in wanted
+
+    full_rows = []
+    if 'imex' in METHODS:
+        if want('full/imex'):
+            full_rows.append({'row': 'full/imex', 'method': 'imex', 'step': args.imex_step})
+    else:
+        notes.append(f"{name}: full/imex skipped: solver.method 'imex' is not available "
+                     f'(reb_ros.spec.load.METHODS = {METHODS})')
+    if want('full/rk4'):
+        full_rows.append({'row': 'full/rk4', 'method': 'rk4', 'step': args.rk4_step})
+    if full_rows:
+        jobs.append({**base, 'row': 'full/ref', 'fidelity': 'full', 'method': 'rk4',
+                     'step': args.ref_step_full, 'duration': ref_duration, 'ref': None})
+        jobs += [{**base, **r, 'fidelity': 'full', 'ref': 'full/ref'} for r in full_rows]
+    if 'reduced' in available_fidelities(spec):
+        if want('reduced'):
+            step = spec.solver.reduced_time_step
+            jobs.append({**base, 'row': 'reduced/ref', 'fidelity': 'reduced', 'method': 'rk4',
+                         'step': step / args.ref_divisor, 'duration': ref_duration,
+                         'ref': None})
+            jobs.append({**base, 'row': 'reduced', 'fidelity': 'reduced', 'method': 'rk4',
+                         'step': step, 'ref': 'reduced/ref'})
+    else:
+        notes.append(f'{name}: reduced skipped: not among available_fidelities')
+    return jobs, notes
+
+
+def measure(args: argparse.Namespace) -> dict:
+    """Run every row of every bearing, one child process after another; compare them."""
+    from reb_ros.analysis import AnalysisError, compare_records
+    from reb_ros.spec import fault_frequencies, load_spec
+
+    results, notes = [], []
+    with tempfile.TemporaryDirectory(prefix='reb_bench_speed_') as tmp:
+        for name in args.bearings.split(','):
+            jobs, skipped = plan(name, args)
+            notes += skipped
+            spec = load_spec(name)
+            by_row = {}
+            for k, job in enumerate(jobs):
+                job['out'] = os.path.join(tmp, f'{name}-{k}.npz')
+                if not args.json:
+                    print(f'  running {name} {job["row"]} (step {job["step"]:.3g} s, '
+                          f'{job["duration"]:g} s simulated) ...', file=sys.stderr, flush=True)
+                r = _child({k: v for k, v in job.items() if k != 'ref'}, args.cold,
+                           args.row_timeout)
+                r['reference'] = job['ref']
+                by_row[job['row']] = (job, r)
+                results.append(r)
+            ff = fault_frequencies(spec, operating_point(name, spec)[0] * math.pi / 30.0)
+            expected = {'bpfo': ff.bpfo_hz, 'bpfi': ff.bpfi_hz, 'shaft': ff.shaft_hz,
+                        'ftf': ff.ftf_hz}
+            base = by_row.get('full/rk4', (None, {}))[1]
+            for job, r in by_row.values():
+                if 'error' in r:
+                    continue
+                if 'rtf' in base:
+                    r['rtf_over_full_rk4'] = r['rtf'] / base['rtf']
+                ref = by_row.get(job['ref'], (None, {}))[1] if job['ref'] else None
+                if ref is None:
+                    continue
+                if 'error' in ref:
+                    r['accuracy_error'] = f'reference {job["ref"]} failed: {ref["error"]}'
+                    continue
+                try:
+                    c = compare_records(_load_record(job['out']),
+                                        _load_record(by_row[job['ref']][0]['out']),
+                                        expected, args.skip, FAMILY)
+                except AnalysisError as exc:
+                    r['accuracy_error'] = str(exc)
+                    continue
+                r['accuracy'] = c.to_dict()
+    return {
+        'bench': 'bench_speed', 'duration_s': args.duration, 'skip_s': args.skip,
+        'ref_duration_s': args.ref_duration if args.ref_duration is not None else args.duration,
+        'ref_step_full_s': args.ref_step_full, 'ref_divisor': args.ref_divisor,
+        'sample_rate_hz': SAMPLE_RATE, 'defect': list(DEFECT), 'family': FAMILY,
+        'rows': results, 'notes': notes,
+        'python': sys.executable,
+        'machine': f'{platform.machine()} {platform.processor()}'.strip(),
+        'cpus': os.cpu_count(), 'command': shlex.join([sys.executable, *sys.argv]),
+    }
+
+
+def _fmt(v: float | None, spec: str, scale: float = 1.0) -> str:
+    if v is None or not isinstance(v, (int, float)) or not math.isfinite(v):
+        return 'n/a'
+    return format(scale * v, spec)
+
+
+def table(res: dict) -> str:
+    """Format the results as a text table plus the accuracy failures."""
+    head = (f'{"bearing":<9} {"row":<12} {"step s":>9} {"steps/s":>9} {"RTF":>8} '
+            f'{"/rk4":>6} {"build s":>7} {"JIT s":>6} {"JIT from":<6} {"RSS MB":>7} '
+            f'{"cage %":>7} {"PSD dB":>6} {"f pk %":>6} {"A pk %":>6} {"RMS %":>6} {"meets":>5}')
+    lines = [
+        f'bench_speed: {res["duration_s"]:g} s simulated per row (references '
+        f'{res["ref_duration_s"]:g} s), skip {res["skip_s"]:g} s, {res["sample_rate_hz"]:g} Hz, '
+        f'outer spall psi = {res["defect"][1]} rad, h = {res["defect"][2]} m; accuracy vs the '
+        f'reference row of the same fidelity (full: RK4 at {res["ref_step_full_s"]:g} s; '
+        f'reduced: step / {res["ref_divisor"]:g})',
+        head, '-' * len(head)]
+    failures = []
+    for r in res['rows']:
+        if 'error' in r:
+            lines.append(f'{r["bearing"]:<9} {r["row"]:<12} FAILED: {r["error"]}')
+            continue
+        acc = r.get('accuracy')
+        if acc:
+            f_pk = max((abs(v) for v in acc['peak_hz_rel'] if v is not None), default=None)
+            a_pk = max((abs(v) for v in acc['peak_amp_rel'] if v is not None), default=None)
+            if None in acc['peak_hz_rel'] or None in acc['peak_amp_rel']:
+                f_pk = a_pk = None
+            cols = (f'{_fmt(acc["cage_rel"], "+7.3f", 100)} {_fmt(acc["psd_max_abs_db"], "6.2f")} '
+                    f'{_fmt(f_pk, "6.2f", 100)} {_fmt(a_pk, "6.1f", 100)} '
+                    f'{_fmt(acc["rms_rel"], "+6.1f", 100)} {"yes" if acc["meets"] else "no":>5}')
+            if acc['failures']:
+                failures.append(f'  {r["bearing"]} {r["row"]}: ' + '; '.join(acc['failures']))
+        elif r.get('accuracy_error'):
+            cols = f'accuracy n/a: {r["accuracy_error"]}'
+        else:
+            cols = '(reference)'
+        jit = {'partly cached': 'part'}.get(r['jit_source'], r['jit_source'])
+        lines.append(
+            f'{r["bearing"]:<9} {r["row"]:<12} {r["step_s"]:>9.3e} {r["steps_per_s"]:>9.0f} '
+            f'{r["rtf"]:>8.4f} {_fmt(r.get("rtf_over_full_rk4"), "6.2f")} '
+            f'{r["build_s"]:>7.2f} {r["first_call_s"]:>6.2f} {jit:<6} '
+            f'{r["peak_rss_mb"]:>7.0f} {cols}')
+    lines += [
+        '',
+        'RTF: simulated s per wall s of the timed advance (one core, JIT excluded); /rk4: RTF '
+        'over the full/rk4 row (before/after); build: Simulator() incl. the static solution; '
+        "JIT: first advance(1) (compile, or load from numba's cache); JIT from: cold = empty "
+        'cache, compiled = cache missed, part = some kernels compiled, cache = all loaded; '
+        "RSS: peak of the row's own process.",
+        'Accuracy: cage % = mean cage speed vs reference; PSD dB = max |octave-band level '
+        'difference| (bands above 30 Hz); f pk / A pk % = max |relative difference| of the '
+        'envelope peaks at 1..3 x BPFO (frequency / amplitude, reference band); RMS %: '
+        'vibration RMS. Targets: 0.1 %, 1 dB, 1 %, 1 %.',
+    ]
+    if failures:
+        lines += ['', 'Missed targets:', *failures]
+    if res['notes']:
+        lines += ['', 'Notes:', *(f'  {n}' for n in res['notes'])]
+    return '\n'.join(lines)
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Parse the flags; run the child (``--row``) or the whole benchmark."""
+    parser = argparse.ArgumentParser(description=__doc__.strip().splitlines()[0])
+    parser.add_argument('--duration', type=float, default=2.0,
+                        help='simulated seconds per row (default 2)')
+    parser.add_argument('--skip', type=float, default=0.3,
+                        help='seconds dropped before the accuracy figures (default 0.3)')
+    parser.add_argument('--bearings', default=','.join(DEFAULT_BEARINGS),
+                        help='comma-separated bundled names (default '
+                             f'{",".join(DEFAULT_BEARINGS)})')
+    parser.add_argument('--rows', default='',
+                        help='only these rows, comma-separated: full/imex, full/rk4, reduced '
+                             '(references run as needed); default all')
+    parser.add_argument('--imex-step', type=float, default=5.0e-6,
+                        help='maximum step of full/imex (s, default 5e-6)')
+    parser.add_argument('--rk4-step', type=float, default=1.0e-6,
+                        help='maximum step of full/rk4 (s, default 1e-6)')
+    parser.add_argument('--ref-step-full', type=float, default=2.5e-7,
+                        help='RK4 step of the full reference (s, default 2.5e-7)')
+    parser.add_argument('--ref-divisor', type=float, default=4.0,
+                        help='the reduced reference runs at the reduced step / this (default 4)')
+    parser.add_argument('--ref-duration', type=float, default=None,
+                        help='simulated seconds of the references (default --duration)')
+    parser.add_argument('--cold', action='store_true',
+                        help='give every row an empty numba cache (times the cold compile)')
+    parser.add_argument('--row-timeout', type=float, default=None,
+                        help='wall-clock limit of one row (s); default none')
+    parser.add_argument('--json', action='store_true', help='print only the JSON line')
+    parser.add_argument('--row', help=argparse.SUPPRESS)
+    args = parser.parse_args(argv)
+    if args.row:
+        print(json.dumps(run_row(json.loads(args.row))))
+        return 0
+    for flag in ('duration', 'imex_step', 'rk4_step', 'ref_step_full', 'ref_divisor'):
+        v = getattr(args, flag)
+        if not (math.isfinite(v) and v > 0):
+            parser.error(f'--{flag.replace("_", "-")}={v!r} must be a positive number.')
+    if args.ref_duration is not None and not args.ref_duration > 0:
+        parser.error(f'--ref-duration={args.ref_duration!r} must be a positive number.')
+    if not 0 <= args.skip < min(args.duration, args.ref_duration or args.duration):
+        parser.error(f'--skip={args.skip!r} must be at least 0 and below the durations.')
+    from reb_ros.spec.load import bundled_names
+
+    unknown = [n for n in args.bearings.split(',') if n not in bundled_names()]
+    if unknown:
+        parser.error(f'unknown bearing(s) {unknown}; bundled: {", ".join(bundled_names())}')
+    rows = [r for r in args.rows.split(',') if r]
+    bad = [r for r in rows if r not in ('full/imex', 'full/rk4', 'reduced')]
+    if bad:
+        parser.error(f'unknown row(s) {bad}; rows are full/imex, full/rk4, reduced')
+    result = measure(args)
+    if not args.json:
+        print(table(result))
+    print(json.dumps(result, sort_keys=True, default=float))
+    return 0
+
+
+if __name__ == '__main__':
+    sys.exit(main())
