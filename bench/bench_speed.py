@@ -352,7 +352,8 @@ def table(res: dict) -> str:
     lines += [
         '',
         'RTF: simulated s per wall s of the timed advance (one core, JIT excluded); /rk4: RTF '
-        'over the full/rk4 row (before/after); build: Simulator() incl. the static solution; '
+        'over the full/rk4 row (before/after); build: Simulator() incl. the static solution '
+        '(with a cold cache also the compile of its kernels); '
         "JIT: first advance(1) (compile, or load from numba's cache); JIT from: cold = empty "
         'cache, compiled = cache missed, part = some kernels compiled, cache = all loaded; '
         "RSS: peak of the row's own process.",
