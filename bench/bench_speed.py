@@ -120,11 +120,16 @@ def run_row(job: dict) -> dict:
 
     spec = load_spec(job['bearing'])
     solver = spec.solver
-    if job['fidelity'] == 'full':
+    if job['fidelity'] == 'full' and job['method'] == 'imex':
+        solver = dataclasses.replace(solver, method='imex', imex_time_step=job['step'])
+    elif job['fidelity'] == 'full':
         solver = dataclasses.replace(solver, method=job['method'], time_step=job['step'])
     else:
         solver = dataclasses.replace(solver, reduced_time_step=job['step'])
     spec = dataclasses.replace(spec, solver=solver)
+    if job.get('imex_floor') is not None:
+        spec = dataclasses.replace(spec, lubricant=dataclasses.replace(
+            spec.lubricant, imex_slip_velocity_floor=job['imex_floor']))
     rpm, radial, axial = job['rpm'], job['radial'], job['axial']
     config = RunConfig(speed=constant(rpm * math.pi / 30.0),
                        load=constant([0.0, -radial, axial, 0.0, 0.0, 0.0], 6),
@@ -222,19 +227,36 @@ def plan(name: str, args: argparse.Namespace) -> tuple[list[dict], list[str]]:
     def want(row: str) -> bool:
         return wanted is None or row in wanted
 
-    full_rows = []
-    if 'imex' in METHODS:
-        if want('full/imex'):
-            full_rows.append({'row': 'full/imex', 'method': 'imex', 'step': args.imex_step})
-    else:
+    full = {**base, 'fidelity': 'full'}
+    balls = spec.rolling_element.kind == 'ball'
+    if 'imex' in METHODS and balls and want('full/imex'):
+        # imex: its own small-step references (its traction floor is far below RK4's), two
+        # of them at different steps so that their difference shows the chaotic scatter
+        # that bounds any comparison of two runs of the same length.
+        jobs.append({**full, 'row': 'imex-ref', 'method': 'imex', 'duration': ref_duration,
+                     'step': args.imex_step / args.ref_divisor_imex, 'ref': None})
+        jobs.append({**full, 'row': 'imex-ref2', 'method': 'imex', 'duration': ref_duration,
+                     'step': args.imex_step / (args.ref_divisor_imex + 2), 'ref': 'imex-ref'})
+        jobs.append({**full, 'row': 'full/imex', 'method': 'imex', 'step': args.imex_step,
+                     'ref': 'imex-ref'})
+        for step in args.imex_extra_steps:
+            jobs.append({**full, 'row': f'imex@{step:.3g}', 'method': 'imex', 'step': step,
+                         'ref': 'imex-ref'})
+    elif 'imex' not in METHODS:
         notes.append(f"{name}: full/imex skipped: solver.method 'imex' is not available "
                      f'(reb_ros.spec.load.METHODS = {METHODS})')
+    elif not balls:
+        notes.append(f'{name}: full/imex skipped: imex is for ball bearings (rollers: rk4)')
     if want('full/rk4'):
-        full_rows.append({'row': 'full/rk4', 'method': 'rk4', 'step': args.rk4_step})
-    if full_rows:
-        jobs.append({**base, 'row': 'full/ref', 'fidelity': 'full', 'method': 'rk4',
-                     'step': args.ref_step_full, 'duration': ref_duration, 'ref': None})
-        jobs += [{**base, **r, 'fidelity': 'full', 'ref': 'full/ref'} for r in full_rows]
+        jobs.append({**full, 'row': 'rk4-ref', 'method': 'rk4', 'step': args.ref_step_full,
+                     'duration': ref_duration, 'ref': None})
+        jobs.append({**full, 'row': 'full/rk4', 'method': 'rk4', 'step': args.rk4_step,
+                     'ref': 'rk4-ref'})
+        if 'imex' in METHODS and balls and want('full/imex'):
+            # The same model as RK4 (its traction floor): the scheme against RK4's reference.
+            jobs.append({**full, 'row': 'imex@rk4floor', 'method': 'imex',
+                         'step': args.imex_step, 'ref': 'rk4-ref',
+                         'imex_floor': spec.lubricant.slip_velocity_floor})
     if 'reduced' in available_fidelities(spec):
         if want('reduced'):
             step = spec.solver.reduced_time_step
@@ -313,7 +335,7 @@ def _fmt(v: float | None, spec: str, scale: float = 1.0) -> str:
 
 def table(res: dict) -> str:
     """Format the results as a text table plus the accuracy failures."""
-    head = (f'{"bearing":<9} {"row":<12} {"step s":>9} {"steps/s":>9} {"RTF":>8} '
+    head = (f'{"bearing":<9} {"row":<13} {"step s":>9} {"steps/s":>9} {"RTF":>8} '
             f'{"/rk4":>6} {"build s":>7} {"JIT s":>6} {"JIT from":<6} {"RSS MB":>7} '
             f'{"cage %":>7} {"PSD dB":>6} {"f pk %":>6} {"A pk %":>6} {"RMS %":>6} {"meets":>5}')
     lines = [
@@ -326,7 +348,7 @@ def table(res: dict) -> str:
     failures = []
     for r in res['rows']:
         if 'error' in r:
-            lines.append(f'{r["bearing"]:<9} {r["row"]:<12} FAILED: {r["error"]}')
+            lines.append(f'{r["bearing"]:<9} {r["row"]:<13} FAILED: {r["error"]}')
             continue
         acc = r.get('accuracy')
         if acc:
@@ -345,7 +367,7 @@ def table(res: dict) -> str:
             cols = '(reference)'
         jit = {'partly cached': 'part'}.get(r['jit_source'], r['jit_source'])
         lines.append(
-            f'{r["bearing"]:<9} {r["row"]:<12} {r["step_s"]:>9.3e} {r["steps_per_s"]:>9.0f} '
+            f'{r["bearing"]:<9} {r["row"]:<13} {r["step_s"]:>9.3e} {r["steps_per_s"]:>9.0f} '
             f'{r["rtf"]:>8.4f} {_fmt(r.get("rtf_over_full_rk4"), "6.2f")} '
             f'{r["build_s"]:>7.2f} {r["first_call_s"]:>6.2f} {jit:<6} '
             f'{r["peak_rss_mb"]:>7.0f} {cols}')
@@ -371,6 +393,8 @@ def table(res: dict) -> str:
 
 def main(argv: list[str] | None = None) -> int:
     """Parse the flags; run the child (``--row``) or the whole benchmark."""
+    from reb_ros.spec.schema import Solver
+
     parser = argparse.ArgumentParser(description=__doc__.strip().splitlines()[0])
     parser.add_argument('--duration', type=float, default=2.0,
                         help='simulated seconds per row (default 2)')
@@ -382,14 +406,20 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument('--rows', default='',
                         help='only these rows, comma-separated: full/imex, full/rk4, reduced '
                              '(references run as needed); default all')
-    parser.add_argument('--imex-step', type=float, default=5.0e-6,
+    parser.add_argument('--imex-step', type=float, default=Solver().imex_time_step,
                         help='maximum step of full/imex (s, default 5e-6)')
+    parser.add_argument('--imex-extra-steps', type=lambda v: [float(x) for x in v.split(',')],
+                        default=[], help='further imex steps (s, comma-separated) against '
+                                         'the same references (rows imex@STEP)')
     parser.add_argument('--rk4-step', type=float, default=1.0e-6,
                         help='maximum step of full/rk4 (s, default 1e-6)')
     parser.add_argument('--ref-step-full', type=float, default=2.5e-7,
                         help='RK4 step of the full reference (s, default 2.5e-7)')
     parser.add_argument('--ref-divisor', type=float, default=4.0,
                         help='the reduced reference runs at the reduced step / this (default 4)')
+    parser.add_argument('--ref-divisor-imex', type=float, default=8.0,
+                        help='the imex references run at --imex-step / this and / (this + 2) '
+                             '(default 8)')
     parser.add_argument('--ref-duration', type=float, default=None,
                         help='simulated seconds of the references (default --duration)')
     parser.add_argument('--cold', action='store_true',
@@ -402,7 +432,8 @@ def main(argv: list[str] | None = None) -> int:
     if args.row:
         print(json.dumps(run_row(json.loads(args.row))))
         return 0
-    for flag in ('duration', 'imex_step', 'rk4_step', 'ref_step_full', 'ref_divisor'):
+    for flag in ('duration', 'imex_step', 'rk4_step', 'ref_step_full', 'ref_divisor',
+                 'ref_divisor_imex'):
         v = getattr(args, flag)
         if not (math.isfinite(v) and v > 0):
             parser.error(f'--{flag.replace("_", "-")}={v!r} must be a positive number.')

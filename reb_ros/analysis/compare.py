@@ -11,7 +11,11 @@ statistics a user of the vibration sees and compares them:
 - the envelope spectrum of the fault family: frequency and amplitude of the peaks at its
   1st..3rd harmonics (relative differences). Both records are demodulated in the SAME band,
   the one :func:`reb_ros.analysis.analyze` chooses for the reference, so that a different
-  band choice does not pass for a different amplitude;
+  band choice does not pass for a different amplitude. Frequencies come from the whole
+  record's spectrum (finest resolution); amplitudes from the mean of the envelope spectra of
+  consecutive segments (``segment`` s each, when the record holds two or more), because the
+  amplitude of one line of one chaotic record scatters by tens of per cent between two
+  converged runs (measured, README);
 - vibration RMS about the mean (relative difference), reported only.
 
 :meth:`Comparison.meets` checks the figures against :class:`Targets` (default: envelope
@@ -216,6 +220,14 @@ def envelope_peak(f: np.ndarray, env: np.ndarray, centre: float,
     return float(f[i] + p * df), float(b - 0.25 * (a - c) * p)
 
 
+def _envelope(x: np.ndarray, fs: float, band: tuple[float, float], window: float,
+              f0: float) -> tuple[np.ndarray, np.ndarray]:
+    """Envelope spectrum, zero-padded to MIN_WINDOW_BINS bins across the k = 1 window."""
+    pad = max(8, math.ceil(MIN_WINDOW_BINS * fs / (2.0 * window * f0 * x.size)))
+    f, env, _ = envelope_spectrum(x, fs, band=band, pad=pad)
+    return f, env
+
+
 def compare_records(
     test: Any,
     ref: Any,
@@ -225,6 +237,7 @@ def compare_records(
     axis: str = 'y',
     window: float = PEAK_WINDOW,
     band: tuple[float, float] | None = None,
+    segment: float | None = 1.0,
 ) -> Comparison:
     """
     Compare a run with a reference run of the same model by their statistics.
@@ -248,6 +261,9 @@ def compare_records(
     band : (f_lo, f_hi), optional
         Demodulation band (Hz) of both records; default the one :func:`analyze` chooses for
         the reference.
+    segment : float or None
+        Length (s) of the segments whose envelope spectra are averaged for the peak
+        amplitudes; None (or a record shorter than two segments): the whole record.
 
     Returns
     -------
@@ -277,10 +293,16 @@ def compare_records(
     peaks = {}
     for name, rec in (('test', test), ('ref', ref)):
         x, fs = _axis_after(rec, float(skip), axis)
-        # Zero padding fine enough for MIN_WINDOW_BINS bins across the k = 1 window.
-        pad = max(8, math.ceil(MIN_WINDOW_BINS * fs / (2.0 * window * f0 * x.size)))
-        f, env, _ = envelope_spectrum(x, fs, band=band, pad=pad)
-        peaks[name] = [envelope_peak(f, env, k * f0, window) for k in HARMONICS]
+        f, env = _envelope(x, fs, band, window, f0)
+        freqs = [envelope_peak(f, env, k * f0, window)[0] for k in HARMONICS]
+        n_seg = int(x.size // round(segment * fs)) if segment else 0
+        if n_seg >= 2:
+            m = x.size // n_seg
+            spectra = [_envelope(x[i * m:(i + 1) * m], fs, band, window, f0)
+                       for i in range(n_seg)]
+            f, env = spectra[0][0], np.mean([e for _, e in spectra], axis=0)
+        amps = [envelope_peak(f, env, k * f0, window)[1] for k in HARMONICS]
+        peaks[name] = list(zip(freqs, amps))
 
     keys = [k for k in rep_ref.psd_band_db if k in rep_test.psd_band_db]
     if set(keys) != set(rep_ref.psd_band_db) or set(keys) != set(rep_test.psd_band_db):
