@@ -268,28 +268,30 @@ def _energy(tc, j, nslot, r_ball, x, b, m, inert, h, g, hm, fc, lin, hess):
 
 @jit
 def _cholesky_solve(hm, g, dx):
-    """Dx = -H^-1 g for the symmetric positive definite H (upper triangle of hm)."""
-    for i in range(6):                      # hm <- L^T in its upper triangle
-        s = hm[i, i]
+    """Solve H dx = -g for the symmetric positive definite H (upper triangle of hm), L D L^T."""
+    for i in range(6):                      # hm <- D on the diagonal, L^T above it
+        d = hm[i, i]
         for k in range(i):
-            s -= hm[k, i] * hm[k, i]
-        d = math.sqrt(s)
+            d -= hm[k, i] * hm[k, i] * hm[k, k]
         hm[i, i] = d
+        inv = 1.0 / d
         for jj in range(i + 1, 6):
             s = hm[i, jj]
             for k in range(i):
-                s -= hm[k, i] * hm[k, jj]
-            hm[i, jj] = s / d
-    for i in range(6):                      # L y = -g
+                s -= hm[k, i] * hm[k, jj] * hm[k, k]
+            hm[i, jj] = s * inv
+    for i in range(6):                      # L u = -g
         s = -g[i]
         for k in range(i):
             s -= hm[k, i] * dx[k]
-        dx[i] = s / hm[i, i]
-    for i in range(5, -1, -1):              # L^T dx = y
+        dx[i] = s
+    for i in range(6):                      # D w = u
+        dx[i] /= hm[i, i]
+    for i in range(5, -1, -1):              # L^T dx = w
         s = dx[i]
         for k in range(i + 1, 6):
             s -= hm[i, k] * dx[k]
-        dx[i] = s / hm[i, i]
+        dx[i] = s
 
 
 @jit

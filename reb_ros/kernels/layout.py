@@ -144,7 +144,9 @@ TC_C = 13          # contact point relative to the ring's centre (3)
 TC_EL = 16         # elastic normal force K delta^1.5 (N); 0: the contact is open
 TC_CN = 17         # eq. 1 damping coefficient K delta^1.5 c_fac / v_impact (N s/m)
 TC_UN = 18         # ring groove-centre velocity along the normal (m/s)
-N_TC = 19
+TC_QP = 19         # load and rolling speed at which TC_MUA..TC_A were last computed (they
+TC_UP = 20         # are kept while the load moves < 0.1 % and the speed < 1 %, rhs.py)
+N_TC = 21
 
 RACES_2 = ('inner', 'outer')
 RACES_4 = ('inner_a', 'inner_b', 'outer_a', 'outer_b')

@@ -101,8 +101,10 @@ from .layout import (
     TC_MUA,
     TC_N,
     TC_Q,
+    TC_QP,
     TC_U,
     TC_UN,
+    TC_UP,
     TC_VR,
     TC_WN,
 )
@@ -295,6 +297,17 @@ def _defer_traction(tc, j, race, rt, q, nx, ny, nz, r_ball, vbx, vby, vbz, wg, b
     _, _, _, urx, ury, urz, u_roll = _surface_speeds(
         vbx, vby, vbz, cbx, cby, cbz, crx, cry, crz, nx, ny, nz, wg, bj, ring, y, orr,
         par[P_UFLOOR])
+    tc[j, race, TC_Q] = q
+    tc[j, race, TC_U] = urx
+    tc[j, race, TC_U + 1] = ury
+    tc[j, race, TC_U + 2] = urz
+    tc[j, race, TC_WN] = wg[ring, 0] * nx + wg[ring, 1] * ny + wg[ring, 2] * nz
+    # Film, pressure and ellipse change little from step to step: they are recomputed only
+    # when the load has moved 0.1 % or the rolling speed 1 % since (mu_a and a then err by
+    # 0.03 % at most, v_ref by 1.3 % where it is above its floor).
+    qp, up = tc[j, race, TC_QP], tc[j, race, TC_UP]
+    if abs(q - qp) <= 1e-3 * qp and abs(u_roll - up) <= 1e-2 * up:
+        return
     # The explicit branch's powers through one logarithm of q (half the cost of three pow).
     ln_q = math.log(q)
     q13 = math.exp(ln_q / 3.0)
@@ -302,15 +315,12 @@ def _defer_traction(tc, j, race, rt, q, nx, ny, nz, r_ball, vbx, vby, vbz, wg, b
     p_mean = par[rt + RT_PM] * q13
     a_semi = par[rt + RT_A] * q13
     mu_a, v_ref = eyring_parameters(p_mean, h_c, par, par[P_VSLIPI])
-    tc[j, race, TC_Q] = q
-    tc[j, race, TC_U] = urx
-    tc[j, race, TC_U + 1] = ury
-    tc[j, race, TC_U + 2] = urz
-    tc[j, race, TC_WN] = wg[ring, 0] * nx + wg[ring, 1] * ny + wg[ring, 2] * nz
     tc[j, race, TC_MUA] = mu_a
     tc[j, race, TC_VR] = v_ref
     tc[j, race, TC_KS] = 0.375 * a_semi * par[rt + RT_EE]
     tc[j, race, TC_A] = a_semi
+    tc[j, race, TC_QP] = q
+    tc[j, race, TC_UP] = u_roll
 
 
 @jit

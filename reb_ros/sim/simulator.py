@@ -216,6 +216,56 @@ def _check_coupling_step(model: Model, h: float, method: str = 'rk4') -> None:
                 f'rigid is the limit of an infinite one).')
 
 
+# Leapfrog's explicit part: a ring on its contacts (explicit on the ring's side) keeps
+# omega h below this, 0.7, a margin under 2 for the lagged damping and for loads above the
+# static ones (measured: SKF 51105's 12 g shaft washer failed at omega h = 1.5, passed at 1.2;
+# SKF 7205 at 3000 rpm failed at 0.9 of its static estimate, passed at 0.72); a ball, whose
+# contacts are implicit in their damping, keeps omega h below 2.6 (1.8 without damping).
+IMEX_RING_OMEGA_H = 0.7
+IMEX_BALL_OMEGA_H = 2.6
+IMEX_BALL_OMEGA_H_UNDAMPED = 1.8
+
+
+def imex_step_limit(model: Model, y: np.ndarray, sp_t: np.ndarray, sp_v: np.ndarray,
+                    ld_t: np.ndarray, ld_v: np.ndarray, vimp: np.ndarray) -> float:
+    """
+    Return the largest stable imex step (s) from the contact stiffnesses at the state y.
+
+    Each closed Hertz contact has the stiffness dQ/d delta = 1.5 Q / delta; a ball's mode is
+    sqrt(sum of its contacts' / m), a free ring's sqrt(sum of all its contacts' / m) (an
+    upper bound: it counts every direction).
+    """
+    m = model
+    z, n_race = m.z, m.n_race
+    nc = (n_race + 1) * z
+    nbody = m.mass.size
+    diag = np.zeros(L.n_diag(z, n_race))
+    evaluate(0.0, y.copy(), np.zeros_like(y), m.par, m.mass, m.inertia, m.kh, m.ch, m.dmg,
+             sp_t, sp_v, ld_t, ld_v, vimp, diag, np.zeros((nbody, 3, 3)),
+             np.zeros((nbody, 3)), np.zeros((nbody, 3)), np.zeros((nbody, 3)))
+    delta = diag[:n_race * z].reshape(n_race, z)
+    load = diag[2 * nc:2 * nc + n_race * z].reshape(n_race, z)
+    stiff = np.where(delta > 0.0, 1.5 * load / np.maximum(delta, 1e-30), 0.0)
+    rt0, z_row = int(m.par[L.P_RACE_BASE]), int(m.par[L.P_ZROW])
+    ring_k = np.zeros(nbody)
+    for c in range(n_race):
+        for j in range(z):
+            row = (j // z_row) * n_race + c
+            ring_k[int(m.par[rt0 + row * L.N_RT + L.RT_RING])] += stiff[c, j]
+    if m.par[L.P_OFIX] > 0.5:
+        ring_k[L.B_OUT] = 0.0                    # held by the rigid housing
+    omega_ball = math.sqrt(float((stiff.sum(axis=0) / m.mass[L.B_BALL0:L.B_BALL0 + z]).max()))
+    omega_ring = math.sqrt(float((ring_k / m.mass).max()))
+    ball_limit = (IMEX_BALL_OMEGA_H if m.par[L.P_CEFAC] > 0.0
+                  else IMEX_BALL_OMEGA_H_UNDAMPED)
+    limits = [math.inf]
+    if omega_ball > 0.0:
+        limits.append(ball_limit / omega_ball)
+    if omega_ring > 0.0:
+        limits.append(IMEX_RING_OMEGA_H / omega_ring)
+    return min(limits)
+
+
 class Simulator:
     """
     The multi-body bearing model advancing in blocks of output samples.
@@ -244,12 +294,6 @@ class Simulator:
                              f'{", ".join(FIDELITIES)}.')
         self.fidelity = config.fidelity
         self.method = resolve_method(spec, self.fidelity, self.model)
-        h_max = {'rk4': spec.solver.time_step, 'imex': spec.solver.imex_time_step,
-                 'reduced': spec.solver.reduced_time_step}[self.method]
-        self.n_sub = max(1, int(math.ceil(self.sample_dt / h_max - 1e-9)))
-        self.h = self.sample_dt / self.n_sub
-        if self.fidelity == 'full':
-            _check_coupling_step(self.model, self.h, self.method)
         self._sp_t, self._sp_v = config.speed.arrays(1)
         self._ld_t, self._ld_v = config.load.arrays(6)
         z = self.model.z
@@ -271,6 +315,18 @@ class Simulator:
         self._frc = np.zeros((nbody, 3))
         self._mom = np.zeros((nbody, 3))
         self._wg = np.zeros((nbody, 3))
+        h_max = {'rk4': spec.solver.time_step, 'imex': spec.solver.imex_time_step,
+                 'reduced': spec.solver.reduced_time_step}[self.method]
+        #: The imex step's limit from the contact modes at the start (s), None for RK4.
+        self.step_limit = None
+        if self.method == 'imex':
+            self.step_limit = imex_step_limit(self.model, self.y, self._sp_t, self._sp_v,
+                                              self._ld_t, self._ld_v, self.vimp)
+            h_max = min(h_max, self.step_limit)
+        self.n_sub = max(1, int(math.ceil(self.sample_dt / h_max - 1e-9)))
+        self.h = self.sample_dt / self.n_sub
+        if self.fidelity == 'full':
+            _check_coupling_step(self.model, self.h, self.method)
         n = self.y.size
         self._k = [np.zeros(n) for _ in range(5)]
         if self.method == 'imex':
