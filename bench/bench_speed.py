@@ -3,7 +3,8 @@ Speed and accuracy of each integrator / fidelity row, against a small-step refer
 
 Bearings (``--bearings``, default ``er16k,nj305,skf61912``) and their operating points:
 
-- ``er16k``: 200 rpm, 1600 N radial (the paper's first case study);
+- ``er16k`` and ``skf61912`` (20 balls): 200 rpm, 1600 N radial (the paper's first case study,
+  where the real-time targets are set);
 - any other bearing: 1000 rpm under its default load (``reb_ros.sim.simulator.default_load``).
 
 Every run has an outer-race spall ``Defect('outer', 0.0847, 0.13e-3)`` so that the envelope
@@ -60,7 +61,7 @@ def operating_point(name: str, spec) -> tuple[float, float, float]:
     """Return (speed rpm, radial N, axial N) of the bearing's runs (module docstring)."""
     from reb_ros.sim.simulator import default_load
 
-    if name == 'er16k':
+    if name in ('er16k', 'skf61912'):      # the issue's targets: ER16K and a 20-ball bearing
         return 200.0, 1600.0, 0.0
     radial, axial = default_load(spec)
     return 1000.0, float(radial), float(axial)

@@ -55,7 +55,12 @@ def independent_contact_angle(fa):
 
 
 def settled_contact_angle(fa):
-    spec = dataclasses.replace(load_spec('skf7205'), gravity=False)
+    # RK4: its softened traction (floor 0.02 m/s) lets the balls creep to the frictionless
+    # quasi-static solution at zero speed; with imex's physical traction they stick where the
+    # dynamic start left them (measured at 6000 N after 0.2 s: ball loads 370-1285 N).
+    base = load_spec('skf7205')
+    spec = dataclasses.replace(base, gravity=False,
+                               solver=dataclasses.replace(base.solver, method='rk4'))
     sim = Simulator(spec, RunConfig(speed=constant(0.0), static_start=False,
                                     load=constant([0.0, 0.0, fa, 0.0, 0.0, 0.0], 6)))
     for _ in range(8):

@@ -181,13 +181,30 @@ def test_auto_picks_imex_for_balls_and_rk4_for_rollers():
     assert Simulator(load_spec('er16k'), RunConfig()).h > 4e-6
 
 
-def test_an_imex_step_too_large_fails_with_time_and_place():
+def test_an_imex_step_too_large_is_cut_to_the_contact_modes_limit():
     base = load_spec('er16k')
     spec = dataclasses.replace(base, solver=dataclasses.replace(base.solver,
                                                                 imex_time_step=5e-5))
     sim = Simulator(spec, RunConfig())
+    assert sim.step_limit < 2e-5
+    assert sim.h <= sim.step_limit
+    for _ in range(10):
+        sim.advance(256)
+    # Without the limit this step blows up within a few milliseconds.
+    sim = Simulator(spec, RunConfig())
+    sim.n_sub, sim.h = 2, sim.sample_dt / 2
     with pytest.raises(IntegrationError, match=r'Integration failed at t=') as err:
         for _ in range(40):
             sim.advance(256)
     assert sim.status == 'failed'
     assert err.value.partial_block is not None
+
+
+def test_light_rings_get_a_smaller_step():
+    """SKF 51105's 12 g shaft washer on 14 stiff contacts (it blew up at 6.1 us)."""
+    thrust = Simulator(load_spec('skf51105'), RunConfig(load=constant([0, 0, 1600, 0, 0, 0],
+                                                                      6)))
+    er16k = Simulator(load_spec('er16k'), RunConfig())
+    assert thrust.h < 0.6 * er16k.h
+    for _ in range(4):
+        thrust.advance(512)
