@@ -98,13 +98,17 @@ class _Run:
 
 
 def _cache_stats() -> dict:
+    """Numba's cache hits and misses of the two steppers (the run uses one of them)."""
+    from reb_ros.kernels.imex import advance_imex
     from reb_ros.kernels.stepper import advance_rk4
 
-    stats = getattr(advance_rk4, 'stats', None)
-    if stats is None:
-        return {}
-    return {'cache_hits': int(sum(stats.cache_hits.values())),
-            'cache_misses': int(sum(stats.cache_misses.values()))}
+    hits = misses = 0
+    for kernel in (advance_imex, advance_rk4):
+        stats = getattr(kernel, 'stats', None)
+        if stats is not None:
+            hits += int(sum(stats.cache_hits.values()))
+            misses += int(sum(stats.cache_misses.values()))
+    return {'cache_hits': hits, 'cache_misses': misses}
 
 
 def _first_call() -> dict:
@@ -181,6 +185,7 @@ def measure(duration: float, cold: bool = True) -> dict:
         'simulated_s': sim_s,
         'sample_rate_hz': healthy_cfg.sample_rate,
         'block': block,
+        'integrator': sim0.integrator,
         'step_s': sim0.h,
         'steps_per_sample': sim0.n_sub,
         'warm_start': warm,
@@ -229,7 +234,8 @@ def table(r: dict) -> str:
                       f'second {1e3 * s["second_call_s"]:.2f} ms{jit}')
     lines = [
         f'reb simulate {r["bearing"]}: {r["simulated_s"]:g} s simulated per run, '
-        f'{r["sample_rate_hz"]:g} Hz, RK4 h = {r["step_s"]:.4e} s ({r["steps_per_sample"]} '
+        f'{r["sample_rate_hz"]:g} Hz, {r["integrator"]} h = {r["step_s"]:.4e} s '
+        f'({r["steps_per_sample"]} '
         f'steps/sample), blocks of {r["block"]}',
         *starts,
         '(excluded from the runs below; Simulator() includes the initial static solution)',

@@ -243,7 +243,7 @@ def run(args: argparse.Namespace) -> int:
         'reb.sample_rate_hz': repr(config.sample_rate),
         'reb.sensor': config.sensor,
         'reb.damage': ';'.join(args.damage),
-        'reb.solver': f'rk4 h={sim.h:.6e} s',
+        'reb.solver': f'{sim.integrator} h={sim.h:.6e} s',
     }
     progress = Progress(args.duration, not args.quiet)
     wall0 = time.monotonic()
@@ -268,5 +268,5 @@ def run(args: argparse.Namespace) -> int:
     wall = time.monotonic() - wall0
     sim_s = done / config.sample_rate
     print(f'wrote {out} ({sim_s:g} s simulated in {wall:.1f} s wall, real-time factor '
-          f'{sim_s / wall:.3f}, step {sim.h:.3e} s)')
+          f'{sim_s / wall:.3f}, {sim.integrator} step {sim.h:.3e} s)')
     return 0

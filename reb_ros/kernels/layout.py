@@ -107,7 +107,8 @@ P_CPL_BASE = 62    # offset in par of the coupling table
 # 0: applied explicitly (RK4).
 P_DEFER = 63
 P_VSLIPI = 64      # floor on v_ref of the ball-race traction solved implicitly (m/s)
-N_PAR = 65
+P_PKT_BASE = 65    # offset in par of the pocket table: (cos, sin) of 2 pi k / z_row per pocket
+N_PAR = 66
 N_CPL = 6 * 36     # coupling-table numbers per pair of neighbouring rows
 
 # Race-table columns.

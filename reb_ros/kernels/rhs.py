@@ -61,6 +61,7 @@ from .layout import (
     P_OFIX,
     P_PCLR,
     P_PFAC,
+    P_PKT_BASE,
     P_RACE_BASE,
     P_ROLLER,
     P_ROW_BASE,
@@ -579,6 +580,7 @@ def rhs(t, y, dy, par, mass, inertia, kh, ch, dmg, sp_t, sp_v, ld_t, ld_v, vimp,
     c10, c11, c12 = rot[cg, 1, 0], rot[cg, 1, 1], rot[cg, 1, 2]
     c20, c21, c22 = rot[cg, 2, 0], rot[cg, 2, 1], rot[cg, 2, 2]
     rb0 = int(par[P_ROW_BASE])
+    pk0 = int(par[P_PKT_BASE])
     row, k_row = 0, -1
     for j in range(zb):
         k_row += 1
@@ -599,8 +601,7 @@ def rhs(t, y, dy, par, mass, inertia, kh, ch, dmg, sp_t, sp_v, ld_t, ld_v, vimp,
         lx = c00 * dxg + c10 * dyg + c20 * dzg
         ly = c01 * dxg + c11 * dyg + c21 * dzg
         lz = c02 * dxg + c12 * dyg + c22 * dzg
-        phi = 2.0 * math.pi * k_row / z_row
-        ax_, ay_ = math.cos(phi), math.sin(phi)
+        ax_, ay_ = par[pk0 + 2 * k_row], par[pk0 + 2 * k_row + 1]
         along = lx * ax_ + ly * ay_
         wx, wy, wz = lx - along * ax_, ly - along * ay_, lz - par[rb0 + row]
         dist = math.sqrt(wx * wx + wy * wy + wz * wz)

@@ -50,6 +50,7 @@ from .layout import (
     P_MUC,
     P_NDMG,
     P_PFAC,
+    P_PKT_BASE,
     P_RBASE,
     P_VIMP,
     P_VSLIP,
@@ -301,8 +302,8 @@ def roller_contacts(y, par, dmg, vimp, diag, rot, wg, frc, mom, race_ring0, race
 
         # Prism pocket: two walls normal to the cage's tangential direction at the roller.
         oc = B_CAGE * NB
-        phi = 2.0 * math.pi * k_row / z_row
-        tlx, tly = -math.sin(phi), math.cos(phi)
+        pk = int(par[P_PKT_BASE]) + 2 * k_row       # (cos, sin) of the pocket's angle
+        tlx, tly = -par[pk + 1], par[pk]
         # Tangential direction of this pocket, global.
         tx = rot[B_CAGE, 0, 0] * tlx + rot[B_CAGE, 0, 1] * tly
         ty = rot[B_CAGE, 1, 0] * tlx + rot[B_CAGE, 1, 1] * tly

@@ -264,6 +264,12 @@ def build(spec: BearingSpec, defects: Sequence[Defect] = (), *, sensor: str = 'i
     # the roller block (each of those ends par).
     par[L.P_ROW_BASE] = par.size
     par = np.concatenate([par, np.asarray(spec.row_positions(), dtype=float)])
+    # Pocket directions in the cage frame (cos, sin of 2 pi k / z_row), read by the kernel
+    # instead of two transcendental calls per pocket and evaluation.
+    par[L.P_PKT_BASE] = par.size
+    z_pkt = z // spec.rows
+    pockets = [f(2.0 * math.pi * k / z_pkt) for k in range(z_pkt) for f in (math.cos, math.sin)]
+    par = np.concatenate([par, np.asarray(pockets, dtype=float)])
     flexible = spec.row_coupling == 'flexible'
     if flexible:
         if geo is not None:

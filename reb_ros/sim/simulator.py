@@ -345,6 +345,11 @@ class Simulator:
         self.status = 'running'
 
     # ------------------------------------------------------------------ commands
+    @property
+    def integrator(self) -> str:
+        """The scheme that advances this run: 'imex' or 'rk4' (the reduced model uses RK4)."""
+        return 'rk4' if self.method == 'reduced' else self.method
+
     def speed(self) -> float:
         """Imposed inner-ring speed at the present time (rad/s)."""
         return float(self._profile_now(self._sp_t, self._sp_v)[0])
