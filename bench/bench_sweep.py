@@ -3,11 +3,12 @@ Speed-up of ``reb sweep`` with 2 Dask workers against 1, from one run.
 
 The sweep: er16k at 200 rpm, damage healthy / outer / inner / ball0 (the paper's spall
 sizes) x seeds 0 and 1 (1 % speed fluctuation, 2 % load noise, random defect position):
-8 cases of ``--duration`` s (default 0.5) at ``--fidelity`` (default full). It runs first
-with 1 worker and then with 2 (each on its own LocalCluster on 127.0.0.1, one thread per
-worker, into its own temporary directory), after a 1-case warm-up sweep that fills numba's
-on-disk cache (``NUMBA_CACHE_DIR``), so that neither timed run compiles. Wall times include
-starting the cluster (each worker loads the compiled kernels from the cache).
+8 cases of ``--duration`` s (default 8: with the imex integrator a case of 0.5 s takes about
+0.5 s, so shorter cases mostly time the cluster's start) at ``--fidelity`` (default full).
+It runs first with 1 worker and then with 2 (each on its own LocalCluster on 127.0.0.1, one
+thread per worker, into its own temporary directory), after a 1-case warm-up sweep that
+fills numba's on-disk cache (``NUMBA_CACHE_DIR``), so that neither timed run compiles. Wall
+times include starting the cluster (each worker loads the compiled kernels from the cache).
 
 Run: ``.venv/bin/python bench/bench_sweep.py`` or
 ``PYTHONPATH=. NUMBA_CACHE_DIR=/tmp/nbsweep /tmp/dev4/bin/python bench/bench_sweep.py``.
@@ -56,7 +57,7 @@ def timed(cases: list[dict], workers: int) -> tuple[float, float]:
 def main() -> None:
     """Run the benchmark."""
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[1])
-    ap.add_argument('--duration', type=float, default=0.5)
+    ap.add_argument('--duration', type=float, default=8.0)
     ap.add_argument('--fidelity', default='full', choices=('full', 'reduced'))
     args = ap.parse_args()
     cases = expand_sweep(sweep(args.duration, args.fidelity))
