@@ -4,33 +4,36 @@ IMEX stepper of the full model: leapfrog, with the ball-race contacts implicit p
 Explicit leapfrog (kick-drift-kick velocity Verlet) for every force except the ball-race
 contacts (normal force with its eq. 1 damper, traction), which are implicit per ball.
 
-Why (NOTES-NUMERICS, measured on this model, see README *Integrators*): the stiffest element of
-the model is the traction law, whose slip-relaxation eigenvalue grows as 1 / v_ref. With RK4
-the reference slip of eq. 5 had to be floored at 0.02 m/s and the step held at 1 us. Here the
-ball-race traction of eq. 4-5 with its drilling moment is solved by backward Euler for each
-ball over the kick, with the rings' surface velocities frozen (a ring is 250 times heavier
-than a ball, so the explicit reaction on it is stable: the stiff contact passes it at most the
-ball's momentum), and the step is limited by the Hertz contacts (ball on its races ~50 kHz:
-leapfrog needs omega h < 2), so the traction floor can drop a hundredfold. The ball-pocket
-friction stays explicit with its own regularisation (lubricant.slip_velocity_floor): the cage
-is only five balls heavy, and with nine balls stuck to it an explicit reaction would
-alternate and grow (measured: it blew up at 4 us when the pocket friction was implicit).
-Leapfrog keeps the 1-3 kHz ring resonance undamped (symplectic for the conservative part);
-velocity-dependent explicit forces (eq. 1 damping, pocket friction, the gap spring's damper,
-the film thickness) use the velocity half a step back.
+Why (NOTES-NUMERICS, measured on this model, see README *Integrator and speed*): the stiffest
+element of the model is the traction law, whose slip-relaxation eigenvalue grows as 1 / v_ref.
+With RK4 the reference slip of eq. 5 had to be floored at 0.02 m/s and the step held at 1 us.
+Here each ball's race contacts (eq. 5 traction with its drilling moment, and the normal force
+with its eq. 1 damper: explicit at the lagged velocity, that damper blew up at 4 us, measured)
+are solved by backward Euler over the kick, with the rings' surface velocities frozen (a ring
+weighs 7 to 250 balls; its reaction is explicit). The step is then limited by the Hertz contact
+modes (the simulator's ``imex_step_limit``), and the traction floor can drop a thousandfold.
+The ball-pocket friction stays explicit with RK4's regularisation (lubricant.slip_velocity_floor):
+the cage is only five balls heavy, and with nine balls stuck to it an explicit reaction on the
+cage would have a per-step gain near 1 (9 x 0.6 g of effective ball mass on 5 g of cage: an
+estimate). Leapfrog keeps the 1-3 kHz ring resonance undamped (symplectic for the conservative
+part); the velocity-dependent forces left explicit (pocket friction and damping, the gap
+spring's damper, the film thickness) use the velocity half a step back.
 
 The implicit solve for ball j is the minimisation of the strictly convex
 
-    E(v, w) = m |v - b_v|^2 / 2 + I |w - b_w|^2 / 2 + h sum_c Phi_c(|s_c|) + h sum_c Psi_c(spin_c)
+    E(v, w) = m |v - b_v|^2 / 2 + I |w - b_w|^2 / 2
+              + h sum_c [Psi_n,c(s_n,c) + Phi_c(|s_c|) + Psi_s,c(spin_c)]
 
-with b_v, b_w the explicit kick (every other force), s_c the tangential slip at race contact c
-(linear in v, w), Phi_c = Q mu_a (s sinh^-1(s / v_ref) - sqrt(s^2 + v_ref^2) + v_ref) the
-dissipation potential of eq. 5 (its derivative is the traction Q mu_a sinh^-1(s / v_ref)) and
-Psi_c that of the drilling moment 3 mu Q a E(m) / 8 (Harris & Kotzalas, Advanced Concepts,
-eq. 7.13). Its gradient is the backward-Euler residual and its Hessian is symmetric positive
-definite, so Newton's method with a backtracking line search on E converges from any start
-however steep the law is; the reactions on the rings are equal and opposite, so momentum is
-exact.
+with b_v, b_w the explicit kick (every other force), s_n,c and s_c the normal and tangential
+velocities at race contact c (linear in v, w), Psi_n,c = el s_n + c s_n^2 / 2 while the normal
+force el + c s_n is positive (constant after: a contact never pulls), Phi_c = Q mu_a
+(s sinh^-1(s / v_ref) - sqrt(s^2 + v_ref^2) + v_ref) the dissipation potential of eq. 5 (its
+derivative is the traction Q mu_a sinh^-1(s / v_ref)) and Psi_s,c that of the drilling moment
+3 mu Q a E(m) / 8 (Harris & Kotzalas, Advanced Concepts, eq. 7.13). Its gradient is the
+backward-Euler residual and its Hessian is symmetric positive definite: Newton's method, with a
+majorise-minimise step where a Newton step does not lower E, converges from any start however
+steep the law (at most MAX_NEWTON iterations; the stepper counts those that did not converge).
+The reactions on the rings are equal and opposite, so linear momentum is exact.
 
 State convention: at the boundaries of a call y holds positions and velocities at the same
 time (the call opens and closes with a half kick); inside it the velocities lag by h / 2.
