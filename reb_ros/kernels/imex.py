@@ -381,8 +381,9 @@ def _quat_advance(y, o, w1, w2, w3, h):
 
 
 @jit
-def _kick(t, t_vel, y, dy, hk, par, mass, inertia, kh, ch, dmg, sp_t, sp_v, ld_t, ld_v, vimp, diag,
-          rot, frc, mom, wg, tc, tprev, b6, x6, g6, hm, fc, lin, dx, xt, stats):
+def _kick(t, t_vel, y, dy, ysave, hk, hpred, par, mass, inertia, kh, ch, dmg, sp_t, sp_v,
+          ld_t, ld_v, vimp, diag, rot, frc, mom, wg, tc, tprev, b6, x6, g6, hm, fc, lin, dx,
+          xt, stats):
     """
     Evaluate the forces at the positions in y and kick every velocity by hk.
 
@@ -390,14 +391,29 @@ def _kick(t, t_vel, y, dy, hk, par, mass, inertia, kh, ch, dmg, sp_t, sp_v, ld_t
     body's velocity gets hk times its explicit acceleration, the balls' with their traction
     solved implicitly and the reactions on rings and cage. dy holds the kick accelerations.
     t_vel: the time the kicked velocities belong to (the imposed shaft speed is taken there).
+    hpred > 0: the forces see every velocity predicted to time t, v + hpred a with a the last
+    kick's acceleration (in dy; ysave keeps the velocities meanwhile), so that the eq. 1
+    dampers, the ring surface speeds of the contacts and the other velocity-dependent forces
+    lag by O(h^2) instead of half a step.
     """
+    nbody = body_count(par)
+    if hpred > 0.0:
+        for b in range(nbody):
+            o = b * NB + S_V
+            for k in range(6):
+                ysave[o + k] = y[o + k]
+                y[o + k] += hpred * dy[o + k]
     rhs(t, y, dy, par, mass, inertia, kh, ch, dmg, sp_t, sp_v, ld_t, ld_v, vimp, diag, rot,
         frc, mom, wg, tc)
+    if hpred > 0.0:
+        for b in range(nbody):
+            o = b * NB + S_V
+            for k in range(6):
+                y[o + k] = ysave[o + k]
     z = int(par[P_Z])
     n_race = int(par[P_NRACE])
     nslot = n_race
     r_ball = 0.5 * par[P_D]
-    nbody = body_count(par)
     fb = int(par[P_FLEX])
     nc = (n_race + 1) * z
     implicit = par[P_DEFER] > 0.5 and par[P_FRIC] > 0.5 and par[P_ROLLER] < 0.5
@@ -417,7 +433,8 @@ def _kick(t, t_vel, y, dy, hk, par, mass, inertia, kh, ch, dmg, sp_t, sp_v, ld_t
             # Explicit kick in the bearing frame (a sphere has no gyroscopic term).
             for k in range(3):
                 b6[k] = y[o + S_V + k] + hk * dy[o + S_V + k]
-                wgo = wg[bj, k]
+                wgo = (rot[bj, k, 0] * y[o + S_W] + rot[bj, k, 1] * y[o + S_W + 1]
+                       + rot[bj, k, 2] * y[o + S_W + 2])
                 ab = (rot[bj, k, 0] * dy[o + S_W] + rot[bj, k, 1] * dy[o + S_W + 1]
                       + rot[bj, k, 2] * dy[o + S_W + 2])
                 b6[3 + k] = wgo + hk * ab
@@ -534,8 +551,8 @@ def _drift(y, h, par):
 
 @jit
 def advance_imex(y, t0, h, n_sub, n_samples, sample_dt, par, mass, inertia, kh, ch, dmg,
-                 sp_t, sp_v, ld_t, ld_v, vimp, diag, rot, frc, mom, wg, dy, tc, tprev, b6, x6,
-                 g6, hm, fc, lin, dx, xt, out, info, stats):
+                 sp_t, sp_v, ld_t, ld_v, vimp, diag, rot, frc, mom, wg, dy, ysave, tc, tprev, b6,
+                 x6, g6, hm, fc, lin, dx, xt, out, info, stats):
     """
     Advance y from t0 through n_samples sample intervals of n_sub leapfrog steps of size h.
 
@@ -558,8 +575,10 @@ def advance_imex(y, t0, h, n_sub, n_samples, sample_dt, par, mass, inertia, kh, 
         t_row = t0 + row * sample_dt
         for s in range(n_sub):
             t = t_row + s * h
-            hk = 0.5 * h if row == 0 and s == 0 else h
-            _kick(t, t + 0.5 * h, y, dy, hk, par, mass, inertia, kh, ch, dmg, sp_t,
+            first = row == 0 and s == 0
+            hk = 0.5 * h if first else h
+            hpred = 0.0 if first else 0.5 * h
+            _kick(t, t + 0.5 * h, y, dy, ysave, hk, hpred, par, mass, inertia, kh, ch, dmg, sp_t,
                   sp_v, ld_t, ld_v, vimp, diag, rot, frc, mom, wg, tc, tprev, b6, x6, g6, hm,
                   fc, lin, dx, xt, stats)
             if s == 0:
@@ -578,7 +597,7 @@ def advance_imex(y, t0, h, n_sub, n_samples, sample_dt, par, mass, inertia, kh, 
                     return STATUS_NONFINITE
     # Closing half kick: velocities at the same time as the positions again.
     t_end = t0 + n_samples * sample_dt
-    _kick(t_end, t_end, y, dy, 0.5 * h, par, mass, inertia, kh, ch, dmg, sp_t,
+    _kick(t_end, t_end, y, dy, ysave, 0.5 * h, 0.5 * h, par, mass, inertia, kh, ch, dmg, sp_t,
           sp_v, ld_t, ld_v, vimp, diag, rot, frc, mom, wg, tc, tprev, b6, x6, g6, hm, fc, lin,
           dx, xt, stats)
     return STATUS_OK

@@ -475,7 +475,7 @@ class Simulator:
             status = advance_imex(self.y, t0, self.h, self.n_sub, n_samples, self.sample_dt,
                                   self._par, m.mass, m.inertia, m.kh, m.ch, m.dmg, self._sp_t,
                                   self._sp_v, self._ld_t, self._ld_v, self.vimp, self.diag,
-                                  self._rot, self._frc, self._mom, self._wg, k1, self._tc,
+                                  self._rot, self._frc, self._mom, self._wg, k1, k2, self._tc,
                                   self._tprev, b6, x6, g6, self._hm, self._fc, self._lin, dx,
                                   xt, out,
                                   self._info,
