@@ -528,7 +528,7 @@ def _kick(t, t_vel, y, dy, ysave, hk, hpred, par, mass, inertia, kh, ch, dmg, sp
         if inner and par[P_DRIVE] > 0.5:
             y[o + S_W + 2] = omega_next
     if not implicit:
-        # Rollers: every element explicit (their traction is in rhs).
+        # Frictionless runs (and rollers): every element explicit, rhs applied its contacts.
         for b in range(B_BALL0, B_BALL0 + z):
             o = b * NB
             for k in range(3):

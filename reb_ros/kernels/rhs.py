@@ -259,6 +259,19 @@ def row_spring(y, par, rot, wg, frc, mom, a, b, kb):
 
 
 @jit
+def ehl_contact(q, u_roll, rt, par):
+    """
+    Return (h_c, p_mean, a) of race contact row rt under the load q (N) at rolling speed u_roll.
+
+    Hamrock-Dowson h_c = RT_HC U^0.67 Q^-0.067, p = RT_PM Q^(1/3), a = RT_A Q^(1/3) (the
+    constants from the spec, model/build.py); the explicit branch and the imex table share it.
+    """
+    q13 = q ** (1.0 / 3.0)
+    return (par[rt + RT_HC] * u_roll ** 0.67 * q ** -0.067, par[rt + RT_PM] * q13,
+            par[rt + RT_A] * q13)
+
+
+@jit
 def _surface_speeds(vbx, vby, vbz, cbx, cby, cbz, crx, cry, crz, nx, ny, nz, wg, bj, ring, y,
                     orr, u_floor):
     """
@@ -309,12 +322,7 @@ def _defer_traction(tc, j, race, rt, q, nx, ny, nz, r_ball, vbx, vby, vbz, wg, b
     qp, up = tc[j, race, TC_QP], tc[j, race, TC_UP]
     if abs(q - qp) <= 1e-3 * qp and abs(u_roll - up) <= 1e-2 * up:
         return
-    # The explicit branch's powers through one logarithm of q (half the cost of three pow).
-    ln_q = math.log(q)
-    q13 = math.exp(ln_q / 3.0)
-    h_c = par[rt + RT_HC] * math.exp(0.67 * math.log(u_roll) - 0.067 * ln_q)
-    p_mean = par[rt + RT_PM] * q13
-    a_semi = par[rt + RT_A] * q13
+    h_c, p_mean, a_semi = ehl_contact(q, u_roll, rt, par)
     mu_a, v_ref = eyring_parameters(p_mean, h_c, par, par[P_VSLIPI])
     tc[j, race, TC_MUA] = mu_a
     tc[j, race, TC_VR] = v_ref
@@ -530,10 +538,7 @@ def rhs(t, y, dy, par, mass, inertia, kh, ch, dmg, sp_t, sp_v, ld_t, ld_v, vimp,
                     orr, par[P_UFLOOR])
                 wbx, wby, wbz = wg[bj, 0], wg[bj, 1], wg[bj, 2]
                 wrx, wry, wrz = wg[ring, 0], wg[ring, 1], wg[ring, 2]
-                q13 = q ** (1.0 / 3.0)
-                h_c = par[rt + RT_HC] * u_roll ** 0.67 * q ** -0.067
-                p_mean = par[rt + RT_PM] * q13
-                a_semi = par[rt + RT_A] * q13
+                h_c, p_mean, a_semi = ehl_contact(q, u_roll, rt, par)
                 ell_e = par[rt + RT_EE]
                 sx, sy, sz = ubx - urx, uby - ury, ubz - urz
                 sn = sx * nx + sy * ny + sz * nz
