@@ -84,6 +84,7 @@ from .stepper import (
     _latch_impacts,
     _record,
     _renormalise,
+    reset_info,
     sample_checks,
 )
 
@@ -567,10 +568,7 @@ def advance_imex(y, t0, h, n_sub, n_samples, sample_dt, par, mass, inertia, kh, 
     nc = (int(par[P_NRACE]) + 1) * z
     n = y.shape[0]
     floor = par[P_VIMP]
-    info[0] = 0.0
-    info[1] = 0.0
-    info[2] = -1.0
-    info[3] = n_samples
+    reset_info(info, n_samples)
     for row in range(n_samples):
         t_row = t0 + row * sample_dt
         for s in range(n_sub):

@@ -47,6 +47,7 @@ from .layout import (
     SITE_OUTER,
 )
 from .rhs import interp_pl
+from .stepper import reset_info
 
 N_RED = 15
 R_IN = 0
@@ -182,10 +183,7 @@ def advance_reduced(y, t0, h, n_sub, n_samples, sample_dt, par, rpar, kh, ch, dm
     """RK4 over n_samples sample intervals of n_sub steps; outputs as the full model's rows."""
     z = int(par[P_Z])
     n = y.shape[0]
-    info[0] = 0.0
-    info[1] = 0.0
-    info[2] = -1.0
-    info[3] = n_samples
+    reset_info(info, n_samples)
     outer_sensor = int(par[P_SENSOR]) == 0
     gamma = rpar[RP_GAMMA]
     for row in range(n_samples):

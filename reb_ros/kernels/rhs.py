@@ -183,6 +183,27 @@ def body_count(par):
 
 
 @jit
+def quat_relative(y, oa, ob):
+    """Return conj(q_a) (x) q_b (w, x, y, z) of the bodies whose states start at oa and ob."""
+    aw, ax, ay, az = y[oa + S_Q], -y[oa + S_Q + 1], -y[oa + S_Q + 2], -y[oa + S_Q + 3]
+    bw, bx, by, bz = y[ob + S_Q], y[ob + S_Q + 1], y[ob + S_Q + 2], y[ob + S_Q + 3]
+    return (aw * bw - ax * bx - ay * by - az * bz,
+            aw * bx + ax * bw + ay * bz - az * by,
+            aw * by - ax * bz + ay * bw + az * bx,
+            aw * bz + ax * by - ay * bx + az * bw)
+
+
+@jit
+def rotation_vector(qw, qx, qy, qz):
+    """Return the rotation vector (rad) of a unit quaternion, taken the shorter way round."""
+    if qw < 0.0:
+        qw, qx, qy, qz = -qw, -qx, -qy, -qz
+    sv = math.sqrt(qx * qx + qy * qy + qz * qz)
+    fac = 2.0 * math.atan2(sv, qw) / sv if sv > 1e-12 else 2.0
+    return fac * qx, fac * qy, fac * qz
+
+
+@jit
 def row_spring(y, par, rot, wg, frc, mom, a, b, kb):
     """
     6x6 spring and damper between body a (row r - 1) and body b (row r), paper Fig. 5.
@@ -201,20 +222,12 @@ def row_spring(y, par, rot, wg, frc, mom, a, b, kb):
     dvy = y[ob + S_V + 1] - y[oa + S_V + 1]
     dvz = y[ob + S_V + 2] - y[oa + S_V + 2]
     dwx, dwy, dwz = wg[b, 0] - wg[a, 0], wg[b, 1] - wg[a, 1], wg[b, 2] - wg[a, 2]
-    aw, ax, ay, az = y[oa + S_Q], -y[oa + S_Q + 1], -y[oa + S_Q + 2], -y[oa + S_Q + 3]
-    bw, bx, by, bz = y[ob + S_Q], y[ob + S_Q + 1], y[ob + S_Q + 2], y[ob + S_Q + 3]
-    qw = aw * bw - ax * bx - ay * by - az * bz
-    qx = aw * bx + ax * bw + ay * bz - az * by
-    qy = aw * by - ax * bz + ay * bw + az * bx
-    qz = aw * bz + ax * by - ay * bx + az * bw
-    if qw < 0.0:
-        qw, qx, qy, qz = -qw, -qx, -qy, -qz
-    sv = math.sqrt(qx * qx + qy * qy + qz * qz)
-    fac = 2.0 * math.atan2(sv, qw) / sv if sv > 1e-12 else 2.0
+    qw, qx, qy, qz = quat_relative(y, oa, ob)
+    tx, ty, tz = rotation_vector(qw, qx, qy, qz)
     u6 = (rot[a, 0, 0] * dx + rot[a, 1, 0] * dyy + rot[a, 2, 0] * dz,
           rot[a, 0, 1] * dx + rot[a, 1, 1] * dyy + rot[a, 2, 1] * dz,
           rot[a, 0, 2] * dx + rot[a, 1, 2] * dyy + rot[a, 2, 2] * dz,
-          fac * qx, fac * qy, fac * qz)
+          tx, ty, tz)
     v6 = (rot[a, 0, 0] * dvx + rot[a, 1, 0] * dvy + rot[a, 2, 0] * dvz,
           rot[a, 0, 1] * dvx + rot[a, 1, 1] * dvy + rot[a, 2, 1] * dvz,
           rot[a, 0, 2] * dvx + rot[a, 1, 2] * dvy + rot[a, 2, 2] * dvz,
@@ -716,12 +729,9 @@ def rhs(t, y, dy, par, mass, inertia, kh, ch, dmg, sp_t, sp_v, ld_t, ld_v, vimp,
     # ---------------------------------------------------------------- housing (eq. 9)
     oo = B_OUT * NB
     if par[P_OFIX] < 0.5:
-        qw, qx, qy, qz = y[oo + S_Q], y[oo + S_Q + 1], y[oo + S_Q + 2], y[oo + S_Q + 3]
-        if qw < 0.0:
-            qw, qx, qy, qz = -qw, -qx, -qy, -qz
-        sv = math.sqrt(qx * qx + qy * qy + qz * qz)
-        fac = 2.0 * math.atan2(sv, qw) / sv if sv > 1e-12 else 2.0
-        u6 = (y[oo + S_R], y[oo + S_R + 1], y[oo + S_R + 2], fac * qx, fac * qy, fac * qz)
+        tx, ty, tz = rotation_vector(y[oo + S_Q], y[oo + S_Q + 1], y[oo + S_Q + 2],
+                                     y[oo + S_Q + 3])
+        u6 = (y[oo + S_R], y[oo + S_R + 1], y[oo + S_R + 2], tx, ty, tz)
         v6 = (y[oo + S_V], y[oo + S_V + 1], y[oo + S_V + 2], wg[B_OUT, 0], wg[B_OUT, 1],
               wg[B_OUT, 2])
         for r6 in range(6):

@@ -41,7 +41,7 @@ from .layout import (
     S_V,
     S_W,
 )
-from .rhs import body_count, interp_pl, rhs
+from .rhs import body_count, interp_pl, quat_relative, rhs
 
 STATUS_OK = 0
 STATUS_NONFINITE = 1
@@ -80,12 +80,7 @@ def _record(t, y, k1, diag, rot, wg, par, out, row):
     for k in range(3):
         out[row, O_POS + k] = y[oi + S_R + k] - y[oo + S_R + k]
     # Relative rotation q_rel = conj(q_o) (x) q_i, then its swing part (spin about z removed).
-    aw, ax, ay, az = y[oo + S_Q], -y[oo + S_Q + 1], -y[oo + S_Q + 2], -y[oo + S_Q + 3]
-    bw, bx, by, bz = y[oi + S_Q], y[oi + S_Q + 1], y[oi + S_Q + 2], y[oi + S_Q + 3]
-    rw = aw * bw - ax * bx - ay * by - az * bz
-    rx = aw * bx + ax * bw + ay * bz - az * by
-    ry = aw * by - ax * bz + ay * bw + az * bx
-    rz = aw * bz + ax * by - ay * bx + az * bw
+    rw, rx, ry, rz = quat_relative(y, oo, oi)
     tn = math.sqrt(rw * rw + rz * rz)
     if tn > 1e-15:
         tw, tz = rw / tn, rz / tn
@@ -120,6 +115,15 @@ def _max_penetration(diag, nc, limit):
         if diag[c] > limit:
             return c
     return -1
+
+
+@jit
+def reset_info(info, n_samples):
+    """Start a call's ``info``: status ok, no time or place, all n_samples rows valid."""
+    info[0] = 0.0
+    info[1] = 0.0
+    info[2] = -1.0
+    info[3] = n_samples
 
 
 @jit
@@ -168,10 +172,7 @@ def advance_rk4(y, t0, h, n_sub, n_samples, sample_dt, par, mass, inertia, kh, c
     n = y.shape[0]
     floor = par[P_VIMP]
     tc = np.zeros((1, 1, N_TC))          # unused: RK4 applies the traction itself
-    info[0] = 0.0
-    info[1] = 0.0
-    info[2] = -1.0
-    info[3] = n_samples
+    reset_info(info, n_samples)
     for row in range(n_samples):
         t_row = t0 + row * sample_dt
         for s in range(n_sub):
