@@ -16,9 +16,13 @@ spectrum has BPFO peaks. Rows per bearing:
 - ``reduced``: where ``available_fidelities(spec)`` has it, at ``solver.reduced_time_step``.
 
 Each row's accuracy (``reb_ros.analysis.compare.compare_records``, fault family ``bpfo``) is
-measured against a reference run of the same fidelity: ``full/ref`` is RK4 at
-``--ref-step-full`` (2.5e-7 s), ``reduced/ref`` the reduced model at its step divided by
-``--ref-divisor`` (4). The model is chaotic; two runs agree only statistically, so the
+measured against a reference run of the same fidelity and model (the ``ref`` column of the
+JSON rows): ``imex-ref`` is imex at ``--imex-step / --ref-divisor-imex`` (8), and
+``imex-ref2`` at ``/ (divisor + 2)`` is compared with it to show the scatter between two
+converged runs; ``rk4-ref`` is RK4 at ``--ref-step-full`` (2.5e-7 s), against which
+``full/rk4`` and ``imex@rk4floor`` (imex on RK4's traction floor) are compared;
+``reduced/ref`` is the reduced model at its step divided by ``--ref-divisor`` (4). The
+model is chaotic; two runs agree only statistically, so the
 figures are differences of statistics (cage speed, octave PSD levels, envelope peaks at
 1..3 x BPFO in the reference's demodulation band, RMS), and the targets are envelope peaks
 within 1 % (frequency and amplitude), PSD band levels within 1 dB, cage speed within 0.1 %.
@@ -343,8 +347,8 @@ def table(res: dict) -> str:
         f'bench_speed: {res["duration_s"]:g} s simulated per row (references '
         f'{res["ref_duration_s"]:g} s), skip {res["skip_s"]:g} s, {res["sample_rate_hz"]:g} Hz, '
         f'outer spall psi = {res["defect"][1]} rad, h = {res["defect"][2]} m; accuracy vs the '
-        f'reference row of the same fidelity (full: RK4 at {res["ref_step_full_s"]:g} s; '
-        f'reduced: step / {res["ref_divisor"]:g})',
+        f'reference row of the same fidelity and model (imex: imex-ref; rk4: RK4 at '
+        f'{res["ref_step_full_s"]:g} s; reduced: step / {res["ref_divisor"]:g})',
         head, '-' * len(head)]
     failures = []
     for r in res['rows']:
