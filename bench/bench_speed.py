@@ -342,7 +342,8 @@ def table(res: dict) -> str:
     """Format the results as a text table plus the accuracy failures."""
     head = (f'{"bearing":<9} {"row":<13} {"step s":>9} {"steps/s":>9} {"RTF":>8} '
             f'{"/rk4":>6} {"build s":>7} {"JIT s":>6} {"JIT from":<6} {"RSS MB":>7} '
-            f'{"cage %":>7} {"PSD dB":>6} {"f pk %":>6} {"A pk %":>6} {"RMS %":>6} {"meets":>5}')
+            f'{"cage %":>7} {"PSD dB":>6} {"f pk %":>6} {"A pk %":>6} {"+-95%":>6} {"RMS %":>6} '
+            f'{"meets":>5}')
     lines = [
         f'bench_speed: {res["duration_s"]:g} s simulated per row (references '
         f'{res["ref_duration_s"]:g} s), skip {res["skip_s"]:g} s, {res["sample_rate_hz"]:g} Hz, '
@@ -359,10 +360,11 @@ def table(res: dict) -> str:
         if acc:
             f_pk = max((abs(v) for v in acc['peak_hz_rel'] if v is not None), default=None)
             a_pk = max((abs(v) for v in acc['peak_amp_rel'] if v is not None), default=None)
+            ci = max((v for v in acc['peak_amp_ci95'] if v is not None), default=None)
             if None in acc['peak_hz_rel'] or None in acc['peak_amp_rel']:
                 f_pk = a_pk = None
             cols = (f'{_fmt(acc["cage_rel"], "+7.3f", 100)} {_fmt(acc["psd_max_abs_db"], "6.2f")} '
-                    f'{_fmt(f_pk, "6.2f", 100)} {_fmt(a_pk, "6.1f", 100)} '
+                    f'{_fmt(f_pk, "6.2f", 100)} {_fmt(a_pk, "6.1f", 100)} {_fmt(ci, "6.1f", 100)} '
                     f'{_fmt(acc["rms_rel"], "+6.1f", 100)} {"yes" if acc["meets"] else "no":>5}')
             if acc['failures']:
                 failures.append(f'  {r["bearing"]} {r["row"]}: ' + '; '.join(acc['failures']))
@@ -386,8 +388,11 @@ def table(res: dict) -> str:
         "RSS: peak of the row's own process.",
         'Accuracy: cage % = mean cage speed vs reference; PSD dB = max |octave-band level '
         'difference| (bands above 30 Hz); f pk / A pk % = max |relative difference| of the '
-        'envelope peaks at 1..3 x BPFO (frequency / amplitude, reference band); RMS %: '
-        'vibration RMS. Targets: 0.1 %, 1 dB, 1 %, 1 %.',
+        'envelope peaks at 1..3 x BPFO (frequency / amplitude, reference band); +-95%: the '
+        'largest 95 % confidence half-width of those amplitude differences (from the 1 s '
+        'segments; an amplitude meets its target only when the whole interval does: '
+        'bench_accuracy.py runs records long enough); RMS %: vibration RMS. Targets: 0.1 %, '
+        '1 dB, 1 %, 1 %.',
     ]
     if failures:
         lines += ['', 'Missed targets:', *failures]

@@ -158,3 +158,69 @@ def test_errors(ref):
         compare_records(slow, ref, EXPECTED, SKIP, 'bpfo', band=BAND)
     with pytest.raises(AnalysisError, match='window'):
         compare_records(ref, ref, EXPECTED, SKIP, 'bpfo', window=0.3)
+
+
+# --- confidence intervals of the envelope amplitudes -------------------------------------
+# Records like those of a chaotic model: every impact has its own random amplitude (log-
+# normal, 30 % scatter), so one line's amplitude scatters from one realisation to another.
+LONG_S = 8.0
+SEG_S = 0.5
+
+
+def random_impacts(seed, scale=1.0, duration=LONG_S, scatter=0.3):
+    """Return a record whose n-th impact has the amplitude ``scale * a_n``, a_n log-normal."""
+    t = np.arange(int(duration * FS)) / FS
+    rng = np.random.default_rng(seed)
+    n = np.rint(t * F0).astype(int)
+    a = scale * np.exp(scatter * rng.standard_normal(n.max() + 1))
+    phase = t * F0 - n
+    m = 0.3 + a[n] * np.exp(-0.5 * (phase / (F0 * SIGMA)) ** 2)
+    y = m * np.sin(2 * np.pi * FC * t) + 0.01 * rng.standard_normal(t.size)
+    vib = np.zeros((t.size, 3))
+    vib[:, 1] = y
+    return Record(sample_rate=FS, vibration_t=t, vibration=vib, cage_t=t,
+                  cage_speed=np.full(t.size, CAGE), shaft_t=t,
+                  shaft_speed=np.full(t.size, 2 * np.pi * 5.0))
+
+
+def _compare_long(test, ref):
+    return compare_records(test, ref, EXPECTED, SKIP, 'bpfo', band=BAND, segment=SEG_S)
+
+
+def test_amplitude_ci_matches_the_scatter_between_realisations():
+    # The 95 % half-width must describe the spread of the difference over independent pairs
+    # of realisations of the same law: a standard error without the sqrt(n) of the mean, or
+    # without the reference's own share, would be off by a factor 3.9 or 1.4.
+    rels, cis = [], []
+    for seed in range(24):
+        c = _compare_long(random_impacts(2 * seed + 100), random_impacts(2 * seed + 101))
+        assert c.n_segments == (15, 15)
+        rels.append(c.peak_amp_rel)
+        cis.append(c.peak_amp_ci95)
+    rels, cis = np.array(rels), np.array(cis)
+    for k in range(3):
+        spread = 1.96 * np.std(rels[:, k], ddof=1)
+        assert 0.75 < np.mean(cis[:, k]) / spread < 1.33, (k, np.mean(cis[:, k]), spread)
+    assert 0.85 <= np.mean(np.abs(rels) <= cis) <= 1.0
+
+
+def test_unresolved_amplitude_is_not_met_and_resolved_one_is():
+    ref = random_impacts(1)
+    same = _compare_long(random_impacts(2), ref)
+    ci = max(same.peak_amp_ci95)
+    assert 0.01 < ci < 0.2
+    unresolved = [f for f in same.failures() if 'not resolved' in f]
+    assert unresolved and same.failures() == [f for f in same.failures() if 'amplitude' in f]
+    assert not same.meets()
+    # The same records against a target wider than the interval: met.
+    assert same.meets(Targets(peak_amp_rel=max(abs(r) for r in same.peak_amp_rel) + ci))
+    # Impacts 25 % stronger: a difference the interval resolves, reported as exceeding.
+    louder = _compare_long(random_impacts(2, scale=1.25), ref)
+    for rel, ci_k in zip(louder.peak_amp_rel, louder.peak_amp_ci95):
+        assert rel - ci_k > 0.1
+    assert any('bpfo x1 amplitude' in f and 'exceeds' in f for f in louder.failures())
+    # Without segments (whole record) there is no interval, only the point difference.
+    whole = compare_records(random_impacts(2), ref, EXPECTED, SKIP, 'bpfo', band=BAND,
+                            segment=None)
+    assert whole.n_segments == (0, 0) and all(math.isnan(v) for v in whole.peak_amp_ci95)
+    assert not any('not resolved' in f for f in whole.failures())

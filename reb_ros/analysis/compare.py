@@ -15,12 +15,19 @@ statistics a user of the vibration sees and compares them:
   record's spectrum (finest resolution); amplitudes from the mean of the envelope spectra of
   consecutive segments (``segment`` s each, when the record holds two or more), because the
   amplitude of one line of one chaotic record scatters by tens of per cent between two
-  converged runs (measured, README);
+  converged runs (measured, README). Each amplitude comes with the 95 % confidence half-width
+  of its relative difference, from the scatter of the per-segment peak values (the peak of
+  the mean spectrum is a linear function of the segments' spectra at its own bin and
+  parabolic offset, so its standard error is that of a mean of segment values; segments of
+  1 s are far longer than the model's 30 ms decorrelation time, so they are taken as
+  independent);
 - vibration RMS about the mean (relative difference), reported only.
 
 :meth:`Comparison.meets` checks the figures against :class:`Targets` (default: envelope
 peaks within 1 % in frequency and amplitude, PSD band levels within 1 dB in the bands above
-30 Hz, mean cage speed within 0.1 %).
+30 Hz, mean cage speed within 0.1 %). An amplitude with a confidence interval meets its
+target only when the whole interval (difference +- half-width) lies within it: a difference
+that short records cannot resolve is reported as not resolved, not as met.
 """
 
 from __future__ import annotations
@@ -30,6 +37,7 @@ import math
 from typing import Any
 
 import numpy as np
+from scipy import stats
 
 from reb_ros.analysis.envelope import envelope_spectrum
 from reb_ros.analysis.report import AXES, analyze
@@ -96,6 +104,12 @@ class Comparison:
         Envelope peak frequencies (Hz) at the harmonics :data:`HARMONICS`, relative differences.
     peak_amp_test, peak_amp_ref, peak_amp_rel : tuple of float
         Envelope peak amplitudes (m/s^2) at those harmonics, relative differences.
+    peak_amp_ci95 : tuple of float
+        95 % confidence half-width of each ``peak_amp_rel`` (Student t on the per-segment
+        scatter of both records, first-order propagation through the ratio); NaN where a
+        record has fewer than two segments.
+    n_segments : (int, int)
+        Segments averaged in the test and the reference record (0: the whole record).
     """
 
     family: str
@@ -117,6 +131,8 @@ class Comparison:
     peak_amp_test: tuple[float, ...] = ()
     peak_amp_ref: tuple[float, ...] = ()
     peak_amp_rel: tuple[float, ...] = ()
+    peak_amp_ci95: tuple[float, ...] = ()
+    n_segments: tuple[int, int] = (0, 0)
 
     def psd_max_abs_db(self, min_hz: float = 0.0) -> float:
         """Return the largest |dB difference| of the bands from ``min_hz`` up (NaN if one is)."""
@@ -146,9 +162,19 @@ class Comparison:
         for k, d in self.psd_diff_db.items():
             if self.band_lo_hz[k] >= t.psd_min_hz:
                 check(f'PSD {k} Hz', d, t.psd_db, 'dB')
-        for k, fr, ar in zip(HARMONICS, self.peak_hz_rel, self.peak_amp_rel):
+        cis = self.peak_amp_ci95 or (float('nan'),) * len(self.peak_amp_rel)
+        for k, fr, ar, ci in zip(HARMONICS, self.peak_hz_rel, self.peak_amp_rel, cis):
             check(f'{self.family} x{k} frequency', 100.0 * fr, 100.0 * t.peak_freq_rel, '%')
-            check(f'{self.family} x{k} amplitude', 100.0 * ar, 100.0 * t.peak_amp_rel, '%')
+            name = f'{self.family} x{k} amplitude'
+            if not (math.isfinite(ar) and math.isfinite(ci)):
+                check(name, 100.0 * ar, 100.0 * t.peak_amp_rel, '%')
+            elif abs(ar) - ci > t.peak_amp_rel:
+                out.append(f'{name}: {100.0 * ar:+.3g} % +- {100.0 * ci:.3g} % (95 %) '
+                           f'exceeds +-{100.0 * t.peak_amp_rel:g} %')
+            elif abs(ar) + ci > t.peak_amp_rel:
+                out.append(f'{name}: {100.0 * ar:+.3g} % +- {100.0 * ci:.3g} % (95 %) is not '
+                           f'resolved within +-{100.0 * t.peak_amp_rel:g} % (longer records '
+                           'needed)')
         return out
 
     def meets(self, targets: Targets | None = None) -> bool:
@@ -176,6 +202,7 @@ class Comparison:
             'peak_hz_test': self.peak_hz_test, 'peak_hz_ref': self.peak_hz_ref,
             'peak_hz_rel': self.peak_hz_rel, 'peak_amp_test': self.peak_amp_test,
             'peak_amp_ref': self.peak_amp_ref, 'peak_amp_rel': self.peak_amp_rel,
+            'peak_amp_ci95': self.peak_amp_ci95, 'n_segments': self.n_segments,
             'meets': self.meets(), 'failures': self.failures(),
         })
 
@@ -204,6 +231,15 @@ def envelope_peak(f: np.ndarray, env: np.ndarray, centre: float,
     neighbours. Returns ``(nan, nan)`` if that sample lies on the window's edge (no local
     maximum inside: the peak, if any, is outside).
     """
+    i, p = _peak_at(f, env, centre, window)
+    if i < 0:
+        return float('nan'), float('nan')
+    df = float(f[1] - f[0])
+    return float(f[i] + p * df), _peak_value(env, i, p)
+
+
+def _peak_at(f: np.ndarray, env: np.ndarray, centre: float, window: float) -> tuple[int, float]:
+    """Bin and parabolic offset of :func:`envelope_peak`; bin -1 if on the window's edge."""
     idx = np.nonzero(np.abs(f - centre) <= window * centre)[0]
     if idx.size < 3:
         msg = (f'The envelope spectrum has {idx.size} bins within +-{100 * window:g} % of '
@@ -212,12 +248,23 @@ def envelope_peak(f: np.ndarray, env: np.ndarray, centre: float,
         raise AnalysisError(msg) from None
     i = int(idx[np.argmax(env[idx])])
     if i in (idx[0], idx[-1]):
-        return float('nan'), float('nan')
+        return -1, 0.0
     a, b, c = float(env[i - 1]), float(env[i]), float(env[i + 1])
     den = a - 2.0 * b + c
-    p = 0.5 * (a - c) / den if den < 0.0 else 0.0
-    df = float(f[1] - f[0])
-    return float(f[i] + p * df), float(b - 0.25 * (a - c) * p)
+    return i, (0.5 * (a - c) / den if den < 0.0 else 0.0)
+
+
+def _peak_value(env: np.ndarray, i: int, p: float) -> float | np.ndarray:
+    """
+    Return the parabola's value at offset ``p`` from bin ``i``, ``b - (a - c) p / 4``.
+
+    Linear in the spectrum for fixed (i, p), so for a stack of spectra (last axis the
+    frequency) it returns one value per spectrum, and their mean is the value of the mean
+    spectrum.
+    """
+    e = np.asarray(env)
+    v = e[..., i] - 0.25 * (e[..., i - 1] - e[..., i + 1]) * p
+    return float(v) if np.ndim(v) == 0 else v
 
 
 def _envelope(x: np.ndarray, fs: float, band: tuple[float, float], window: float,
@@ -290,19 +337,35 @@ def compare_records(
     rep_test = analyze(test, expected, skip=skip, axis=axis, band=rep_ref.band)
     band = rep_ref.band
 
-    peaks = {}
+    peaks, scatter, n_segs = {}, {}, {}
     for name, rec in (('test', test), ('ref', ref)):
         x, fs = _axis_after(rec, float(skip), axis)
         f, env = _envelope(x, fs, band, window, f0)
         freqs = [envelope_peak(f, env, k * f0, window)[0] for k in HARMONICS]
         n_seg = int(x.size // round(segment * fs)) if segment else 0
+        stack = None
         if n_seg >= 2:
             m = x.size // n_seg
             spectra = [_envelope(x[i * m:(i + 1) * m], fs, band, window, f0)
                        for i in range(n_seg)]
-            f, env = spectra[0][0], np.mean([e for _, e in spectra], axis=0)
-        amps = [envelope_peak(f, env, k * f0, window)[1] for k in HARMONICS]
+            stack = np.array([e for _, e in spectra])
+            f, env = spectra[0][0], stack.mean(axis=0)
+        amps, ses = [], []
+        for k in HARMONICS:
+            i_pk, p_pk = _peak_at(f, env, k * f0, window)
+            if i_pk < 0:
+                amps.append(float('nan'))
+                ses.append(float('nan'))
+                continue
+            amps.append(_peak_value(env, i_pk, p_pk))
+            if stack is None:
+                ses.append(float('nan'))
+            else:
+                seg_values = _peak_value(stack, i_pk, p_pk)
+                ses.append(float(np.std(seg_values, ddof=1) / math.sqrt(n_seg)))
         peaks[name] = list(zip(freqs, amps))
+        scatter[name] = ses
+        n_segs[name] = n_seg if n_seg >= 2 else 0
 
     keys = [k for k in rep_ref.psd_band_db if k in rep_test.psd_band_db]
     if set(keys) != set(rep_ref.psd_band_db) or set(keys) != set(rep_test.psd_band_db):
@@ -314,6 +377,14 @@ def compare_records(
     i = AXES.index(axis)
     ht, at = zip(*peaks['test'])
     hr, ar = zip(*peaks['ref'])
+    dof = min(n_segs.values()) - 1
+    t95 = float(stats.t.ppf(0.975, dof)) if dof >= 1 else float('nan')
+    ci = []
+    for a_t, a_r, s_t, s_r in zip(at, ar, scatter['test'], scatter['ref']):
+        if a_t > 0.0 and a_r > 0.0:
+            ci.append(t95 * (a_t / a_r) * math.hypot(s_t / a_t, s_r / a_r))
+        else:
+            ci.append(float('nan'))
     return Comparison(
         family=family, expected_hz=f0, band=band,
         cage_test=rep_test.cage_speed_mean, cage_ref=rep_ref.cage_speed_mean,
@@ -326,4 +397,5 @@ def compare_records(
         peak_hz_rel=tuple(_rel(a, b) for a, b in zip(ht, hr)),
         peak_amp_test=tuple(at), peak_amp_ref=tuple(ar),
         peak_amp_rel=tuple(_rel(a, b) for a, b in zip(at, ar)),
+        peak_amp_ci95=tuple(ci), n_segments=(n_segs['test'], n_segs['ref']),
     )
