@@ -224,3 +224,22 @@ def test_unresolved_amplitude_is_not_met_and_resolved_one_is():
                             segment=None)
     assert whole.n_segments == (0, 0) and all(math.isnan(v) for v in whole.peak_amp_ci95)
     assert not any('not resolved' in f for f in whole.failures())
+
+
+def test_batch_means_see_correlated_segments():
+    from reb_ros.analysis.compare import MAX_BATCHES, _batch_se
+
+    rng = np.random.default_rng(5)
+    n = 20 * MAX_BATCHES
+    white = rng.standard_normal(n)
+    # Independent segments: batch means give the plain standard error (within their own
+    # sampling error, about 13 % with 30 batches).
+    assert _batch_se(white) == pytest.approx(np.std(white, ddof=1) / math.sqrt(n), rel=0.35)
+    # Segments that come in runs of 10 equal values: the plain error is sqrt(10) too small;
+    # the batch means (20 segments each) see it.
+    runs = np.repeat(rng.standard_normal(n // 10), 10)
+    plain = np.std(runs, ddof=1) / math.sqrt(n)
+    assert _batch_se(runs) > 2.2 * plain
+    # Few segments: every segment is its own batch.
+    few = white[:2 * MAX_BATCHES - 1]
+    assert _batch_se(few) == pytest.approx(np.std(few, ddof=1) / math.sqrt(few.size), rel=1e-12)

@@ -19,8 +19,9 @@ statistics a user of the vibration sees and compares them:
   of its relative difference, from the scatter of the per-segment peak values (the peak of
   the mean spectrum is a linear function of the segments' spectra at its own bin and
   parabolic offset, so its standard error is that of a mean of segment values; segments of
-  1 s are far longer than the model's 30 ms decorrelation time, so they are taken as
-  independent);
+  1 s are far longer than the model's 30 ms decorrelation time, but for long records the
+  error is taken from batch means of consecutive segments all the same, see
+  :func:`_batch_se`);
 - vibration RMS about the mean (relative difference), reported only.
 
 :meth:`Comparison.meets` checks the figures against :class:`Targets` (default: envelope
@@ -50,6 +51,8 @@ PEAK_WINDOW = 0.03
 #: Fewest spectrum bins across the narrowest (k = 1) search window: the envelope spectrum is
 #: zero-padded at least this finely (more than its default 8x for short records).
 MIN_WINDOW_BINS = 16
+#: Batches of the amplitude's standard error for long records (see :func:`_batch_se`).
+MAX_BATCHES = 30
 
 
 @dataclass(frozen=True)
@@ -106,8 +109,8 @@ class Comparison:
         Envelope peak amplitudes (m/s^2) at those harmonics, relative differences.
     peak_amp_ci95 : tuple of float
         95 % confidence half-width of each ``peak_amp_rel`` (Student t on the per-segment
-        scatter of both records, first-order propagation through the ratio); NaN where a
-        record has fewer than two segments.
+        scatter of both records, by batch means beyond 60 segments, first-order propagation
+        through the ratio); NaN where a record has fewer than two segments.
     n_segments : (int, int)
         Segments averaged in the test and the reference record (0: the whole record).
     """
@@ -267,6 +270,28 @@ def _peak_value(env: np.ndarray, i: int, p: float) -> float | np.ndarray:
     return float(v) if np.ndim(v) == 0 else v
 
 
+def _batches(n_seg: int) -> int:
+    """Return how many batch means the standard error of ``n_seg`` segment values uses."""
+    return n_seg if n_seg < 2 * MAX_BATCHES else MAX_BATCHES
+
+
+def _batch_se(values: np.ndarray) -> float:
+    """
+    Return the standard error of the mean of per-segment values, by batch means.
+
+    Up to ``2 MAX_BATCHES`` segments each value is its own batch (the plain standard error);
+    beyond, consecutive segments are grouped into MAX_BATCHES batches of equal size (the
+    remainder left out of the error only), which keeps the error right where neighbouring
+    segments are correlated (a 400 s ER16K record: lag-1 correlation of 1 s segments below
+    0.1, but the 3rd harmonic's error from batches of 10 s is 1.4x the plain one).
+    """
+    n = values.size
+    nb = _batches(n)
+    per = n // nb
+    means = values[:nb * per].reshape(nb, per).mean(axis=1)
+    return float(np.std(means, ddof=1) / math.sqrt(nb))
+
+
 def _envelope(x: np.ndarray, fs: float, band: tuple[float, float], window: float,
               f0: float) -> tuple[np.ndarray, np.ndarray]:
     """Envelope spectrum, zero-padded to MIN_WINDOW_BINS bins across the k = 1 window."""
@@ -361,8 +386,7 @@ def compare_records(
             if stack is None:
                 ses.append(float('nan'))
             else:
-                seg_values = _peak_value(stack, i_pk, p_pk)
-                ses.append(float(np.std(seg_values, ddof=1) / math.sqrt(n_seg)))
+                ses.append(_batch_se(_peak_value(stack, i_pk, p_pk)))
         peaks[name] = list(zip(freqs, amps))
         scatter[name] = ses
         n_segs[name] = n_seg if n_seg >= 2 else 0
@@ -377,7 +401,7 @@ def compare_records(
     i = AXES.index(axis)
     ht, at = zip(*peaks['test'])
     hr, ar = zip(*peaks['ref'])
-    dof = min(n_segs.values()) - 1
+    dof = min(_batches(n) for n in n_segs.values()) - 1
     t95 = float(stats.t.ppf(0.975, dof)) if dof >= 1 else float('nan')
     ci = []
     for a_t, a_r, s_t, s_r in zip(at, ar, scatter['test'], scatter['ref']):
