@@ -56,6 +56,7 @@ from .layout import (
     P_NRACE,
     P_OFIX,
     P_ROLLER,
+    P_SENSOR,
     P_VIMP,
     P_Z,
     P_ZHOLD,
@@ -553,13 +554,15 @@ def _drift(y, h, par):
 @jit
 def advance_imex(y, t0, h, n_sub, n_samples, sample_dt, par, mass, inertia, kh, ch, dmg,
                  sp_t, sp_v, ld_t, ld_v, vimp, diag, rot, frc, mom, wg, dy, ysave, tc, tprev, b6,
-                 x6, g6, hm, fc, lin, dx, xt, out, info, stats):
+                 x6, g6, hm, fc, lin, dx, xt, out, sub, info, stats):
     """
     Advance y from t0 through n_samples sample intervals of n_sub leapfrog steps of size h.
 
     The arguments and ``info`` are those of :func:`stepper.advance_rk4` (par must have
     P_DEFER set); tc (z, n_race, N_TC) is the traction table, tprev (z, 6) each ball's
-    last traction force and moment (the Newton start), b6, x6, g6, dx, xt (6,) and hm (6, 6)
+    last traction force and moment (the Newton start), sub (n_samples, n_sub, 3) receives the
+    sensor body's acceleration at every step (the input of the output's anti-alias filter),
+    b6, x6, g6, dx, xt (6,) and hm (6, 6)
     work arrays, fc (n_race, 4) the contact forces of one ball, lin (n_race, 8) their
     derivatives; stats (3,) accumulates Newton iterations, their maximum and the solves that
     did not converge. Returns the status (0 ok, 1 non-finite, 2 penetration, 3 detached).
@@ -568,6 +571,7 @@ def advance_imex(y, t0, h, n_sub, n_samples, sample_dt, par, mass, inertia, kh, 
     nc = (int(par[P_NRACE]) + 1) * z
     n = y.shape[0]
     floor = par[P_VIMP]
+    sb = int(par[P_SENSOR])
     reset_info(info, n_samples)
     for row in range(n_samples):
         t_row = t0 + row * sample_dt
@@ -579,6 +583,8 @@ def advance_imex(y, t0, h, n_sub, n_samples, sample_dt, par, mass, inertia, kh, 
             _kick(t, t + 0.5 * h, y, dy, ysave, hk, hpred, par, mass, inertia, kh, ch, dmg, sp_t,
                   sp_v, ld_t, ld_v, vimp, diag, rot, frc, mom, wg, tc, tprev, b6, x6, g6, hm,
                   fc, lin, dx, xt, stats)
+            for k in range(3):
+                sub[row, s, k] = dy[sb * NB + S_V + k]
             if s == 0:
                 status = sample_checks(t, y, diag, nc, par, info, row)
                 if status != STATUS_OK:

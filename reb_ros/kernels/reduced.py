@@ -179,8 +179,13 @@ def rhs_reduced(t, y, dy, par, rpar, kh, ch, dmg, sp_t, sp_v, ld_t, ld_v, loads)
 
 @jit
 def advance_reduced(y, t0, h, n_sub, n_samples, sample_dt, par, rpar, kh, ch, dmg, sp_t, sp_v,
-                    ld_t, ld_v, k1, k2, k3, k4, ytmp, loads, out, info):
-    """RK4 over n_samples sample intervals of n_sub steps; outputs as the full model's rows."""
+                    ld_t, ld_v, k1, k2, k3, k4, ytmp, loads, out, sub, info):
+    """
+    RK4 over n_samples sample intervals of n_sub steps; outputs as the full model's rows.
+
+    ``sub`` (n_samples, n_sub, 3) receives the sensor ring's acceleration at the start of
+    every step (the input of the output's anti-alias filter).
+    """
     z = int(par[P_Z])
     n = y.shape[0]
     reset_info(info, n_samples)
@@ -192,6 +197,9 @@ def advance_reduced(y, t0, h, n_sub, n_samples, sample_dt, par, rpar, kh, ch, dm
             t = t_row + s * h
             omega = rhs_reduced(t, y, k1, par, rpar, kh, ch, dmg, sp_t, sp_v, ld_t, ld_v,
                                 loads)
+            base = R_OUT if outer_sensor else R_IN
+            for k in range(3):
+                sub[row, s, k] = k1[base + 3 + k]
             if s == 0:
                 off = math.sqrt((y[R_IN] - y[R_OUT]) ** 2 + (y[R_IN + 1] - y[R_OUT + 1]) ** 2
                                 + (y[R_IN + 2] - y[R_OUT + 2]) ** 2)
@@ -200,7 +208,6 @@ def advance_reduced(y, t0, h, n_sub, n_samples, sample_dt, par, rpar, kh, ch, dm
                     info[1] = t
                     info[3] = row
                     return 3
-                base = R_OUT if outer_sensor else R_IN
                 for k in range(3):
                     out[row, O_ACC + k] = k1[base + 3 + k]
                     out[row, O_ANG + k] = 0.0

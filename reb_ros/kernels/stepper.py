@@ -154,11 +154,13 @@ def sample_checks(t, y, diag, nc, par, info, row):
 @jit
 def advance_rk4(y, t0, h, n_sub, n_samples, sample_dt, par, mass, inertia, kh, ch, dmg,
                 sp_t, sp_v, ld_t, ld_v, vimp, diag, rot, frc, mom, wg, k1, k2, k3, k4, ytmp,
-                out, info):
+                out, sub, info):
     """
     Advance y from t0 through n_samples sample intervals of n_sub RK4 steps of size h.
 
-    Row k of ``out`` holds the outputs at t0 + k * sample_dt (before the k-th interval).
+    Row k of ``out`` holds the outputs at t0 + k * sample_dt (before the k-th interval);
+    ``sub`` (n_samples, n_sub, 3) the sensor body's acceleration at the start of every step
+    (the input of the output's anti-alias filter).
     ``info`` (out, 4): [status, time of failure (s), contact or state index, rows of ``out``
     that are valid]. Returns the
     status: 0 ok, 1 non-finite state, 2 a deflection beyond ``P_MAXPEN``, 3 the rings came
@@ -172,6 +174,7 @@ def advance_rk4(y, t0, h, n_sub, n_samples, sample_dt, par, mass, inertia, kh, c
     n = y.shape[0]
     floor = par[P_VIMP]
     tc = np.zeros((1, 1, N_TC))          # unused: RK4 applies the traction itself
+    sb = int(par[P_SENSOR])
     reset_info(info, n_samples)
     for row in range(n_samples):
         t_row = t0 + row * sample_dt
@@ -179,6 +182,8 @@ def advance_rk4(y, t0, h, n_sub, n_samples, sample_dt, par, mass, inertia, kh, c
             t = t_row + s * h
             rhs(t, y, k1, par, mass, inertia, kh, ch, dmg, sp_t, sp_v, ld_t, ld_v, vimp,
                 diag, rot, frc, mom, wg, tc)
+            for k in range(3):
+                sub[row, s, k] = k1[sb * NB + S_V + k]
             if s == 0:
                 status = sample_checks(t, y, diag, nc, par, info, row)
                 if status != STATUS_OK:

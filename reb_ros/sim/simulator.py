@@ -47,6 +47,7 @@ from ..model.build import Model, build, coupling_frequencies
 from ..model.initial import initial_state
 from ..samples import SampleBlock
 from ..spec.schema import BearingSpec
+from .antialias import DecimatingFilter
 
 FIDELITIES = ('full', 'reduced')
 
@@ -155,6 +156,11 @@ class RunConfig:
 
     speed: inner-ring speed profile (rad/s); load: force (N, 3) and moment (N m, 3) on the
     inner ring, bearing frame. sample_rate (Hz) of the outputs. sensor: inner | outer.
+    anti_alias: the published acceleration is low-pass filtered from every integrator step
+    (flat to 0.4 sample_rate, 80 dB down from the Nyquist frequency on, a delay of
+    :data:`reb_ros.sim.antialias.DELAY_SAMPLES` samples: :mod:`reb_ros.sim.antialias`);
+    False samples it at the output instants as an ideal sampler (contact modes above the
+    Nyquist frequency fold into the band).
     """
 
     speed: Profile = field(default_factory=lambda: constant(200 * math.pi / 30))
@@ -166,6 +172,7 @@ class RunConfig:
     drive: str = 'speed'
     static_start: bool = True
     fidelity: str = 'full'            # full (multi-body) | reduced (quasi-static balls)
+    anti_alias: bool = True
 
 
 # RK4 is stable for an undamped oscillator while omega h < 2 sqrt(2) = 2.83; the margin covers
@@ -341,6 +348,11 @@ class Simulator:
             self._lin = np.zeros((n_race, 8))
             self.newton = np.zeros(3)     # iterations, their maximum, unconverged solves
         self._info = np.zeros(4)
+        #: The published acceleration's filter (None: sampled at the output instants) and
+        #: its delay (s): row k's acceleration is the band-limited one at t_k - delay.
+        self.output_filter = DecimatingFilter(self.n_sub) if config.anti_alias else None
+        self.acceleration_delay = (self.output_filter.delay * self.sample_dt
+                                   if self.output_filter is not None else 0.0)
         self.counters = Counters()
         self.status = 'running'
 
@@ -463,13 +475,14 @@ class Simulator:
         m = self.model
         z = m.z
         out = np.zeros((n_samples, L.n_out(z, m.n_race)))
+        sub = np.zeros((n_samples, self.n_sub, 3))
         k1, k2, k3, k4, ytmp = self._k
         t0 = self.t
         if self.fidelity == 'reduced':
             status = advance_reduced(self.y, t0, self.h, self.n_sub, n_samples,
                                      self.sample_dt, m.par, self._rpar, m.kh, m.ch, m.dmg,
                                      self._sp_t, self._sp_v, self._ld_t, self._ld_v, k1, k2,
-                                     k3, k4, ytmp, self._loads, out, self._info)
+                                     k3, k4, ytmp, self._loads, out, sub, self._info)
         elif self.method == 'imex':
             b6, x6, g6, dx, xt = self._w6
             status = advance_imex(self.y, t0, self.h, self.n_sub, n_samples, self.sample_dt,
@@ -477,19 +490,20 @@ class Simulator:
                                   self._sp_v, self._ld_t, self._ld_v, self.vimp, self.diag,
                                   self._rot, self._frc, self._mom, self._wg, k1, k2, self._tc,
                                   self._tprev, b6, x6, g6, self._hm, self._fc, self._lin, dx,
-                                  xt, out,
-                                  self._info,
+                                  xt, out, sub, self._info,
                                   self.newton)
         else:
             status = advance_rk4(self.y, t0, self.h, self.n_sub, n_samples, self.sample_dt,
                                  m.par, m.mass, m.inertia, m.kh, m.ch, m.dmg, self._sp_t,
                                  self._sp_v, self._ld_t, self._ld_v, self.vimp, self.diag,
                                  self._rot, self._frc, self._mom, self._wg, k1, k2, k3, k4,
-                                 ytmp, out, self._info)
+                                 ytmp, out, sub, self._info)
         done = int(self._info[3]) if status != STATUS_OK else n_samples
         self.counters.steps += done * self.n_sub
         self.counters.rhs_evaluations += done * self.n_sub * (1 if self.method == 'imex' else 4)
         self.counters.samples += done
+        if self.output_filter is not None:
+            out[:done, L.O_ACC:L.O_ACC + 3] = self.output_filter.process(sub[:done])
         block = self._block(t0, out[:done])
         self.sample_index += done
         self.t = self.sample_index * self.sample_dt
