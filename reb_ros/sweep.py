@@ -396,6 +396,7 @@ def run_case(case: dict, out_dir: str) -> dict:
             'reb.sample_rate_hz': repr(config.sample_rate),
             'reb.sensor': config.sensor,
             'reb.solver': f'{sim.integrator} h={sim.h:.6e} s',
+            'reb.acceleration_filter': sim.acceleration_filter,
             'reb.sweep.case': json.dumps({k: case[k] for k in (*CASE_KEYS, 'case_id')},
                                          sort_keys=True),
             'reb.sweep.label': row['label'],

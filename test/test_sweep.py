@@ -95,6 +95,7 @@ def test_index_and_bags(sweep):
         assert bag.vibration.shape == (205, 3) and row['samples'] == 205
         assert json.loads(bag.metadata['reb.sweep.case'])['case_id'] == row['case_id']
         assert bag.metadata['reb.fidelity'] == 'reduced'
+        assert bag.metadata['reb.acceleration_filter'].startswith('FIR low-pass')
         assert bag.metadata['reb.sweep.label'] == row['label']
         dmg = case['damage']
         if dmg == 'healthy':

@@ -244,6 +244,7 @@ def run(args: argparse.Namespace) -> int:
         'reb.sensor': config.sensor,
         'reb.damage': ';'.join(args.damage),
         'reb.solver': f'{sim.integrator} h={sim.h:.6e} s',
+        'reb.acceleration_filter': sim.acceleration_filter,
     }
     progress = Progress(args.duration, not args.quiet)
     wall0 = time.monotonic()

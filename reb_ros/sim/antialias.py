@@ -97,3 +97,12 @@ class DecimatingFilter:
         y = signal.upfirdn(self.taps, xx, up=1, down=m, axis=0)
         start = keep // m
         return y[start:start + n]
+
+    def describe(self, sample_rate: float) -> str:
+        """Return the one-line description bags carry (``reb.acceleration_filter``)."""
+        if self.n_sub == 1:
+            return 'none: one step per sample, the acceleration is sampled'
+        return (f'FIR low-pass from every step: flat to {PASS_FRACTION * sample_rate:g} Hz, '
+                f'-{STOP_DB:g} dB from {STOP_FRACTION * sample_rate:g} Hz, {self.taps.size} '
+                f'taps over {self.n_sub} steps per sample, delay {self.delay} samples '
+                f'({self.delay / sample_rate:.6g} s)')

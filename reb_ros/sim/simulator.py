@@ -348,15 +348,25 @@ class Simulator:
             self._lin = np.zeros((n_race, 8))
             self.newton = np.zeros(3)     # iterations, their maximum, unconverged solves
         self._info = np.zeros(4)
-        #: The published acceleration's filter (None: sampled at the output instants) and
-        #: its delay (s): row k's acceleration is the band-limited one at t_k - delay.
+        #: The published acceleration's filter (None: sampled at the output instants).
         self.output_filter = DecimatingFilter(self.n_sub) if config.anti_alias else None
-        self.acceleration_delay = (self.output_filter.delay * self.sample_dt
-                                   if self.output_filter is not None else 0.0)
         self.counters = Counters()
         self.status = 'running'
 
     # ------------------------------------------------------------------ commands
+    @property
+    def acceleration_delay(self) -> float:
+        """Delay (s) of the published acceleration: row k's is the filtered one at t_k - this."""
+        f = self.output_filter
+        return f.delay * self.sample_dt if f is not None else 0.0
+
+    @property
+    def acceleration_filter(self) -> str:
+        """Describe the published acceleration's filter (bags: ``reb.acceleration_filter``)."""
+        if self.output_filter is None:
+            return 'none: sampled at the output instants (RunConfig.anti_alias = False)'
+        return self.output_filter.describe(1.0 / self.sample_dt)
+
     @property
     def integrator(self) -> str:
         """The scheme that advances this run: 'imex' or 'rk4' (the reduced model uses RK4)."""
@@ -503,6 +513,8 @@ class Simulator:
         self.counters.rhs_evaluations += done * self.n_sub * (1 if self.method == 'imex' else 4)
         self.counters.samples += done
         if self.output_filter is not None:
+            if self.output_filter.n_sub != self.n_sub:      # the step was changed: restart
+                self.output_filter = DecimatingFilter(self.n_sub)
             out[:done, L.O_ACC:L.O_ACC + 3] = self.output_filter.process(sub[:done])
         block = self._block(t0, out[:done])
         self.sample_index += done
