@@ -197,3 +197,17 @@ def test_reduced_fidelity_on_request_and_said_in_the_bag(tmp_path):
     # The reduced model's cage is exactly kinematic (no slip): the full one's is not.
     ff = fault_frequencies(load_spec('er16k'), 200 * math.pi / 30)
     assert float(bag.cage_speed.mean()) == pytest.approx(2 * math.pi * ff.ftf_hz, rel=1e-9)
+
+
+def test_no_anti_alias_samples_the_acceleration(tmp_path):
+    out = {}
+    for flag in ([], ['--no-anti-alias']):
+        path = tmp_path / ('raw' if flag else 'filtered')
+        assert main(['simulate', 'er16k', '--duration', '0.02', '--fidelity', 'reduced',
+                     '--out', str(path), '--quiet', *flag]) == 0
+        out[bool(flag)] = read_bag(path)
+    assert out[True].metadata['reb.acceleration_filter'].startswith('none')
+    assert out[False].metadata['reb.acceleration_filter'].startswith('FIR')
+    # Same run, same speeds; the accelerations differ (filtered and delayed, or not).
+    np.testing.assert_array_equal(out[True].cage_speed, out[False].cage_speed)
+    assert not np.allclose(out[True].vibration, out[False].vibration)

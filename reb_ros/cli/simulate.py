@@ -56,6 +56,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument('--fidelity', choices=('full', 'reduced'), default='full',
                         help='model fidelity (default full, the multi-body model; reduced: '
                              'quasi-static elements, see README "Fidelity levels")')
+    parser.add_argument('--no-anti-alias', action='store_true',
+                        help='publish the acceleration sampled at the output instants instead '
+                             'of low-pass filtered from every step (README "Bags")')
     parser.add_argument('--block', type=int, default=1024,
                         help='samples per compiled call (default 1024)')
     parser.add_argument('--out', required=True, help='bag directory to create')
@@ -189,7 +192,8 @@ def run_config(args: argparse.Namespace) -> RunConfig:
         except ModelError as exc:
             raise ModelError(f'--damage {text!r}: {exc}') from None
     return RunConfig(speed=speed, load=load, sample_rate=args.sample_rate_hz, defects=defects,
-                     sensor=args.sensor, fidelity=getattr(args, 'fidelity', 'full'))
+                     sensor=args.sensor, fidelity=getattr(args, 'fidelity', 'full'),
+                     anti_alias=not getattr(args, 'no_anti_alias', False))
 
 
 class Progress:
