@@ -23,8 +23,15 @@ the speed figures; those are ``bench_speed.py``'s). With ``--keep DIR`` the reco
 there (``NAME-ROW.npz`` with the job beside it as ``.json``) and a rerun with the same job
 reuses them, so a long study can be resumed or re-analysed (``--analyse-only``).
 
-Run: ``PYTHONPATH=. python bench/bench_accuracy.py --bearings er16k --duration 400 --jobs 2
---keep /tmp/acc``.
+``--bands LO-HI,...`` compares the envelope amplitudes in further demodulation bands too
+(the main table uses the band :func:`reb_ros.analysis.analyze` chooses for the reference by
+kurtosis).
+
+Run (the README's figures; about 27 min on both cores of this machine): ``PYTHONPATH=. python
+bench/bench_accuracy.py --bearings er16k,skf61912 --duration 400 --check-duration 100 --jobs 2
+--keep /tmp/acc --bands 500-1500,1000-2000,2000-3000,3000-4000``; add ``--analyse-only`` to
+compare the kept records again. A quick check: ``--bearings er16k --duration 20
+--check-duration 5``.
 """
 
 from __future__ import annotations
@@ -88,8 +95,14 @@ def _run(job: dict, timeout: float | None) -> dict:
     return r
 
 
-def analyse(jobs: list[dict], results: dict, skip: float, segment: float) -> list[dict]:
-    """Compare test and check with ref for every bearing; return the rows of the table."""
+def analyse(jobs: list[dict], results: dict, skip: float, segment: float,
+            bands: tuple = ()) -> list[dict]:
+    """
+    Compare test and check with ref for every bearing; return the rows of the table.
+
+    ``bands``: further demodulation bands (Hz pairs) in which the envelope amplitudes are
+    compared as well (row key ``bands``).
+    """
     from reb_ros.analysis import AnalysisError, compare_records
     from reb_ros.spec import fault_frequencies, load_spec
 
@@ -117,7 +130,19 @@ def analyse(jobs: list[dict], results: dict, skip: float, segment: float) -> lis
         except AnalysisError as exc:
             rows.append({**out, 'error': str(exc)})
             continue
-        rows.append({**out, 'accuracy': c.to_dict()})
+        per_band = []
+        for band in bands:
+            try:
+                cb = compare_records(bench_speed._load_record(job['out']),
+                                     bench_speed._load_record(ref['out']), expected, skip,
+                                     bench_speed.FAMILY, band=band, segment=segment)
+            except AnalysisError as exc:
+                per_band.append({'band_hz': list(band), 'error': str(exc)})
+                continue
+            per_band.append({'band_hz': list(band), 'peak_amp_ref': cb.peak_amp_ref,
+                             'peak_amp_rel': cb.peak_amp_rel,
+                             'peak_amp_ci95': cb.peak_amp_ci95})
+        rows.append({**out, 'accuracy': c.to_dict(), 'bands': per_band})
     return rows
 
 
@@ -153,6 +178,21 @@ def table(rows: list[dict]) -> str:
               'when the whole 95 % interval lies within +-1 %.']
     if fails:
         lines += ['', 'Missed targets:', *fails]
+    band_lines = []
+    for r in rows:
+        for b in r.get('bands', ()):
+            lead = (f'{r["bearing"]:<9} {r["row"]:<6} {b["band_hz"][0]:>6.0f}-'
+                    f'{b["band_hz"][1]:<6.0f}')
+            if 'error' in b:
+                band_lines.append(f'{lead} n/a: {b["error"]}')
+                continue
+            amps = ' '.join(f'{f(v, "+6.2f", 100):>7} +-{f(ci, "5.2f", 100):<5}'
+                            for v, ci in zip(b['peak_amp_rel'], b['peak_amp_ci95']))
+            refs = '/'.join(f(a, '.4g') for a in b['peak_amp_ref'])
+            band_lines.append(f'{lead} {amps}   {refs}')
+    if band_lines:
+        lines += ['', 'Envelope amplitudes in other demodulation bands (A xk % +- 95 %, then '
+                  "the reference's amplitudes in m/s^2):", *band_lines]
     return '\n'.join(lines)
 
 
@@ -172,6 +212,9 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument('--skip', type=float, default=0.3)
     p.add_argument('--segment', type=float, default=1.0,
                    help='segment length (s) of the averaged envelope spectra (default 1)')
+    p.add_argument('--bands', default='',
+                   help='further demodulation bands for the amplitudes, e.g. '
+                        '500-1500,2000-3000 (Hz)')
     p.add_argument('--jobs', type=int, default=1, help='runs at once (default 1)')
     p.add_argument('--keep', default=None, help='keep the records in this folder (resumable)')
     p.add_argument('--analyse-only', action='store_true',
@@ -185,6 +228,12 @@ def main(argv: list[str] | None = None) -> int:
             p.error(f'--{flag.replace("_", "-")}={v!r} must be a positive number.')
     if args.jobs < 1:
         p.error(f'--jobs={args.jobs!r} must be at least 1.')
+    try:
+        bands = tuple(tuple(float(v) for v in b.split('-')) for b in args.bands.split(',') if b)
+    except ValueError:
+        p.error(f'--bands={args.bands!r}: write bands as LO-HI (Hz), comma-separated.')
+    if any(len(b) != 2 or not 0 < b[0] < b[1] for b in bands):
+        p.error(f'--bands={args.bands!r}: every band needs 0 < LO < HI.')
     if args.analyse_only and not args.keep:
         p.error('--analyse-only needs --keep DIR (the folder of the kept records).')
     tmp = None
@@ -209,7 +258,7 @@ def main(argv: list[str] | None = None) -> int:
             with ThreadPoolExecutor(args.jobs) as pool:
                 futures = {j['out']: pool.submit(_run, j, args.row_timeout) for j in order}
                 results = {k: fut.result() for k, fut in futures.items()}
-        rows = analyse(jobs, results, args.skip, args.segment)
+        rows = analyse(jobs, results, args.skip, args.segment, bands)
     finally:
         if tmp is not None:
             tmp.cleanup()
