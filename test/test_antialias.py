@@ -13,7 +13,8 @@ from reb_ros.sim.antialias import (
     STOP_DB,
     STOP_FRACTION,
     DecimatingFilter,
-    design,
+    equivalent_taps,
+    stages,
 )
 from reb_ros.sim.simulator import RunConfig, Simulator
 from reb_ros.spec import load_spec
@@ -23,8 +24,12 @@ FS = 10240.0
 
 @pytest.mark.parametrize('n_sub', [10, 16, 98])
 def test_design_is_flat_in_band_and_stops_from_nyquist(n_sub):
-    taps = design(n_sub)
+    taps = equivalent_taps(n_sub)
+    # A delay of exactly DELAY_SAMPLES output samples (the centre of a symmetric filter).
     assert taps.size == 2 * DELAY_SAMPLES * n_sub + 1
+    assert np.argmax(taps) == DELAY_SAMPLES * n_sub
+    assert len(stages(n_sub)) == (2 if n_sub % 4 == 0 else 1)
+    assert taps.sum() == pytest.approx(1.0, abs=1e-12)
     np.testing.assert_allclose(taps, taps[::-1], atol=0.0)        # linear phase
     f = np.linspace(0.0, 3.0, 6001)                            # in output sample rates
     _, h = signal.freqz(taps, worN=2.0 * np.pi * f / n_sub)
@@ -50,7 +55,7 @@ def test_in_band_tone_passes_with_the_stated_delay():
     # After the start (the first value held constant before t = 0), the output is the
     # tone delayed by exactly DELAY_SAMPLES: within the passband ripple.
     np.testing.assert_allclose(out[3 * DELAY_SAMPLES:, 1], want[3 * DELAY_SAMPLES:],
-                               atol=2e-4)
+                               atol=1e-3)
 
 
 def test_tone_above_nyquist_does_not_fold_back():
@@ -83,7 +88,7 @@ def test_refuses_wrong_block_and_too_short_delay():
     with pytest.raises(ValueError, match='steps per sample'):
         DecimatingFilter(16).process(np.zeros((4, 8, 3)))
     with pytest.raises(ValueError, match='taps'):
-        design(16, delay=5)
+        stages(16, delay=5)
 
 
 def test_simulator_output_is_band_limited():

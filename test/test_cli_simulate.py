@@ -192,7 +192,7 @@ def test_reduced_fidelity_on_request_and_said_in_the_bag(tmp_path):
     assert bag.metadata['reb.fidelity'] == 'reduced'
     # The acceleration's anti-alias filter and its delay are said (reduced: 10 steps/sample).
     filt = bag.metadata['reb.acceleration_filter']
-    assert 'over 10 steps per sample' in filt and 'delay 26 samples' in filt
+    assert '10 steps per sample' in filt and 'delay 27 samples' in filt
     assert bag.vibration.shape[0] == round(0.02 * 10240)
     # The reduced model's cage is exactly kinematic (no slip): the full one's is not.
     ff = fault_frequencies(load_spec('er16k'), 200 * math.pi / 30)

@@ -11,15 +11,15 @@ while the same runs agreed within 1 % below 2 kHz. A real accelerometer channel 
 before it samples; so does this one.
 
 :class:`DecimatingFilter` is a linear-phase FIR low-pass applied to the acceleration of every
-step and evaluated at the output instants only (polyphase, ``scipy.signal.upfirdn``). Design
-(Kaiser window, ``scipy.signal.firwin``): flat (ripple below 0.001 dB) up to
-:data:`PASS_FRACTION` of the output rate, at least :data:`STOP_DB` dB down from the Nyquist
-frequency on, so that nothing folds back; length ``2 D n_sub + 1`` for a delay of exactly D
-output samples (:data:`DELAY_SAMPLES`), the group delay of a sigma-delta converter's
-decimation filter. The acceleration of output row k is therefore the band-limited
-acceleration at ``t_k - D / fs``; every other output (speeds, loads, positions) is not
-filtered and not delayed. The filter starts from the first step's value held constant (no
-start-up transient for a run that starts at rest).
+step and evaluated at the output instants only (polyphase, ``scipy.signal.upfirdn``; in two
+stages where the steps per sample are a multiple of 4, see :func:`stages`). Design (Kaiser
+windows, ``scipy.signal.firwin``): flat (ripple below 0.01 dB) up to :data:`PASS_FRACTION` of
+the output rate, at least :data:`STOP_DB` dB down from the Nyquist frequency on, so that
+nothing folds back; a delay of exactly D output samples (:data:`DELAY_SAMPLES`), like the
+group delay of a sigma-delta converter's decimation filter. The acceleration of output row k
+is therefore the band-limited acceleration at ``t_k - D / fs``; every other output (speeds,
+loads, positions) is neither filtered nor delayed. The filter starts from the first step's
+value held constant (no start-up transient for a run that starts at rest).
 """
 
 from __future__ import annotations
@@ -35,31 +35,92 @@ PASS_FRACTION = 0.4
 STOP_FRACTION = 0.5
 #: Minimum stopband attenuation (dB).
 STOP_DB = 80.0
+#: The windows are designed for this much more than STOP_DB (the length formula is an
+#: estimate: designed for exactly 80 dB, the two-stage filter reached 79.4 dB).
+DESIGN_MARGIN_DB = 2.0
 #: Group delay of the published acceleration, in output samples.
-DELAY_SAMPLES = 26
+DELAY_SAMPLES = 27
 
 
-def design(n_sub: int, delay: int = DELAY_SAMPLES) -> np.ndarray:
+def _kaiser(taps: int, cutoff: float) -> np.ndarray:
+    """Kaiser-window low-pass (``cutoff`` as a fraction of its input rate), unit DC gain."""
+    beta = 0.1102 * (STOP_DB + DESIGN_MARGIN_DB - 8.7)
+    return signal.firwin(taps, 2.0 * cutoff, window=('kaiser', beta))
+
+
+def _kaiser_length(transition: float) -> int:
+    """Taps for STOP_DB over ``transition`` (fraction of the rate), O&S eq. 7.76."""
+    a = STOP_DB + DESIGN_MARGIN_DB
+    return math.ceil((a - 8.0) / (2.285 * 2.0 * math.pi * transition)) + 1
+
+
+def stages(n_sub: int, delay: int = DELAY_SAMPLES) -> list[tuple[np.ndarray, int]]:
     """
-    Return the FIR taps (length ``2 delay n_sub + 1``, unit DC gain) for ``n_sub`` steps.
+    Return the filter's stages, ``(taps, decimation)`` each, for ``n_sub`` steps per sample.
 
-    Kaiser window for :data:`STOP_DB` (beta = 0.1102 (A - 8.7), Oppenheim & Schafer eq. 7.75),
-    cutoff halfway between the pass and stop edges. The length for the transition width is
-    N = (A - 8) / (2.285 dw) (eq. 7.76); a ``delay`` too short for it is refused.
+    Kaiser windows for :data:`STOP_DB` (beta = 0.1102 (A - 8.7), Oppenheim & Schafer eq.
+    7.75; length (A - 8) / (2.285 dw), eq. 7.76). Where n_sub is a multiple of 4 (imex's 16),
+    two stages: to 4 x the output rate (33-tap-class filter: only 3.5 fs and up must go, the
+    bands that fold onto 0-0.5 fs there; delay one output sample), then the sharp one at 4 fs
+    (delay ``delay - 1`` samples): 2.7x fewer products than one stage. Otherwise one stage.
+    Each stage's delay is a whole number of its output periods; the total is ``delay``
+    output samples. A ``delay`` too short for the stop band is refused.
     """
     if n_sub < 1:
         raise ValueError(f'n_sub={n_sub!r}: at least one step per output sample is needed.')
-    taps = 2 * delay * n_sub + 1
-    dw = 2.0 * math.pi * (STOP_FRACTION - PASS_FRACTION) / n_sub
-    need = math.ceil((STOP_DB - 8.0) / (2.285 * dw)) + 1
-    if n_sub > 1 and taps < need:
+    if n_sub == 1:
+        return [(np.ones(1), 1)]
+    band = STOP_FRACTION - PASS_FRACTION
+    cutoff = 0.5 * (PASS_FRACTION + STOP_FRACTION)
+    if n_sub % 4 == 0 and n_sub >= 8:
+        q = n_sub // 4
+        first = 2 * n_sub + 1                      # delay n_sub steps = one output sample
+        if first < _kaiser_length((3.5 - 0.5) / n_sub):
+            raise ValueError(f'n_sub={n_sub}: the first stage is too short.')
+        out = [(_kaiser(first, 2.0 / n_sub), q)]   # cutoff 2 fs (0.5 fs pass, 3.5 fs stop)
+        m, d = 4, delay - 1
+    else:
+        out, m, d = [], n_sub, delay
+    taps = 2 * d * m + 1
+    need = _kaiser_length(band / m)
+    if taps < need:
         raise ValueError(f'delay={delay!r} samples gives {taps} taps; {STOP_DB:g} dB over the '
                          f'transition {PASS_FRACTION:g}-{STOP_FRACTION:g} fs needs {need}.')
-    if n_sub == 1:
-        return np.ones(1)
-    beta = 0.1102 * (STOP_DB - 8.7)
-    cutoff = 0.5 * (PASS_FRACTION + STOP_FRACTION) / n_sub     # of the step rate, x2 below
-    return signal.firwin(taps, 2.0 * cutoff, window=('kaiser', beta))
+    out.append((_kaiser(taps, cutoff / m), m))
+    return out
+
+
+def equivalent_taps(n_sub: int, delay: int = DELAY_SAMPLES) -> np.ndarray:
+    """Return the single-rate FIR (at the step rate) that the stages amount to."""
+    h, rate = np.ones(1), 1
+    for taps, down in stages(n_sub, delay):
+        up = np.zeros((taps.size - 1) * rate + 1)
+        up[::rate] = taps
+        h = np.convolve(h, up)
+        rate *= down
+    return h
+
+
+class _Stage:
+    """One streaming FIR-and-decimate stage (output k: the filter at input index k * down)."""
+
+    def __init__(self, taps: np.ndarray, down: int):
+        self.taps, self.down = taps, int(down)
+        self._hist: np.ndarray | None = None       # the last len(taps) - 1 inputs
+
+    def process(self, x: np.ndarray) -> np.ndarray:
+        keep = self.taps.size - 1
+        if keep == 0:
+            return x[::self.down].copy()
+        if self._hist is None:                     # the first value held before the start
+            self._hist = np.repeat(x[:1], keep, axis=0)
+        xx = np.concatenate([self._hist, x])
+        self._hist = xx[-keep:].copy()
+        # Full convolution y[j] = sum_i c_i xx[j - i]; input index k * down of x is xx index
+        # keep + k * down, decimated output (keep / down) + k.
+        y = signal.upfirdn(self.taps, xx, up=1, down=self.down, axis=0)
+        start = keep // self.down
+        return y[start:start + x.shape[0] // self.down]
 
 
 class DecimatingFilter:
@@ -73,8 +134,8 @@ class DecimatingFilter:
     def __init__(self, n_sub: int, delay: int = DELAY_SAMPLES):
         self.n_sub = int(n_sub)
         self.delay = int(delay) if self.n_sub > 1 else 0
-        self.taps = design(self.n_sub, delay)
-        self._hist: np.ndarray | None = None       # the last len(taps) - 1 steps
+        self._stages = [_Stage(t, d) for t, d in stages(self.n_sub, delay)]
+        self.taps = equivalent_taps(self.n_sub, delay)
 
     def process(self, sub: np.ndarray) -> np.ndarray:
         """Return the (n_samples, 3) filtered acceleration at the block's output instants."""
@@ -85,24 +146,16 @@ class DecimatingFilter:
         if n == 0:
             return np.zeros((0, width))
         x = sub.reshape(n * m, width)
-        if self.n_sub == 1:
-            return x.copy()
-        keep = self.taps.size - 1                   # = 2 delay n_sub
-        if self._hist is None:
-            self._hist = np.repeat(x[:1], keep, axis=0)
-        xx = np.concatenate([self._hist, x])
-        self._hist = xx[-keep:].copy()
-        # Full convolution y[j] = sum_i c_i xx[j - i]; output instant k is xx index keep + k m,
-        # i.e. decimated output 2 delay + k.
-        y = signal.upfirdn(self.taps, xx, up=1, down=m, axis=0)
-        start = keep // m
-        return y[start:start + n]
+        for stage in self._stages:
+            x = stage.process(x)
+        return x
 
     def describe(self, sample_rate: float) -> str:
         """Return the one-line description bags carry (``reb.acceleration_filter``)."""
         if self.n_sub == 1:
             return 'none: one step per sample, the acceleration is sampled'
+        parts = ' + '.join(f'{t.size} taps / {d}' for t, d in stages(self.n_sub, self.delay))
         return (f'FIR low-pass from every step: flat to {PASS_FRACTION * sample_rate:g} Hz, '
-                f'-{STOP_DB:g} dB from {STOP_FRACTION * sample_rate:g} Hz, {self.taps.size} '
-                f'taps over {self.n_sub} steps per sample, delay {self.delay} samples '
+                f'-{STOP_DB:g} dB from {STOP_FRACTION * sample_rate:g} Hz, {self.n_sub} steps '
+                f'per sample ({parts}), delay {self.delay} samples '
                 f'({self.delay / sample_rate:.6g} s)')
