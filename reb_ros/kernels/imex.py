@@ -583,8 +583,6 @@ def advance_imex(y, t0, h, n_sub, n_samples, sample_dt, par, mass, inertia, kh, 
             _kick(t, t + 0.5 * h, y, dy, ysave, hk, hpred, par, mass, inertia, kh, ch, dmg, sp_t,
                   sp_v, ld_t, ld_v, vimp, diag, rot, frc, mom, wg, tc, tprev, b6, x6, g6, hm,
                   fc, lin, dx, xt, stats)
-            for k in range(3):
-                sub[row, s, k] = dy[sb * NB + S_V + k]
             if s == 0:
                 status = sample_checks(t, y, diag, nc, par, info, row)
                 if status != STATUS_OK:
@@ -599,6 +597,9 @@ def advance_imex(y, t0, h, n_sub, n_samples, sample_dt, par, mass, inertia, kh, 
                     info[2] = i
                     info[3] = row + 1
                     return STATUS_NONFINITE
+            # The step's acceleration (drift leaves dy alone) for the anti-alias filter.
+            for k in range(3):
+                sub[row, s, k] = dy[sb * NB + S_V + k]
     # Closing half kick: velocities at the same time as the positions again.
     t_end = t0 + n_samples * sample_dt
     _kick(t_end, t_end, y, dy, ysave, 0.5 * h, 0.5 * h, par, mass, inertia, kh, ch, dmg, sp_t,
