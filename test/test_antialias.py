@@ -79,9 +79,13 @@ def test_blocks_continue_one_signal():
         parts.append(f.process(sub[k:k + size]))
         k += size
     np.testing.assert_allclose(np.concatenate(parts), whole, rtol=0.0, atol=1e-12)
-    # A constant input comes out unchanged from the first sample (no start-up transient).
-    const = np.full((50, n_sub, 3), 9.80665)
-    np.testing.assert_allclose(DecimatingFilter(n_sub).process(const), 9.80665, rtol=1e-12)
+    # The filter starts from rest: a step input rises through the delay (half-way at the
+    # delay, by symmetry of the taps), then comes out unchanged.
+    const = np.full((3 * DELAY_SAMPLES, n_sub, 3), 9.80665)
+    out = DecimatingFilter(n_sub).process(const)[:, 0]
+    assert abs(out[0]) < 1e-3 * 9.80665
+    assert out[DELAY_SAMPLES] == pytest.approx(0.5 * 9.80665, rel=0.1)
+    np.testing.assert_allclose(out[2 * DELAY_SAMPLES:], 9.80665, rtol=1e-12)
 
 
 def test_refuses_wrong_block_and_too_short_delay():

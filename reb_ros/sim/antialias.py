@@ -18,8 +18,10 @@ the output rate, at least :data:`STOP_DB` dB down from the Nyquist frequency on,
 nothing folds back; a delay of exactly D output samples (:data:`DELAY_SAMPLES`), like the
 group delay of a sigma-delta converter's decimation filter. The acceleration of output row k
 is therefore the band-limited acceleration at ``t_k - D / fs``; every other output (speeds,
-loads, positions) is neither filtered nor delayed. The filter starts from the first step's
-value held constant (no start-up transient for a run that starts at rest).
+loads, positions) is neither filtered nor delayed. The filter starts from rest (zero
+acceleration before t = 0: a body that does not drift has zero mean acceleration). A first
+version held the first step's value instead; a run that starts with a transient (the reduced
+model's first step: -1450 m/s^2) then showed that value for the 27 samples of the delay.
 """
 
 from __future__ import annotations
@@ -112,8 +114,8 @@ class _Stage:
         keep = self.taps.size - 1
         if keep == 0:
             return x[::self.down].copy()
-        if self._hist is None:                     # the first value held before the start
-            self._hist = np.repeat(x[:1], keep, axis=0)
+        if self._hist is None:                     # at rest before the start
+            self._hist = np.zeros((keep,) + x.shape[1:])
         xx = np.concatenate([self._hist, x])
         self._hist = xx[-keep:].copy()
         # Full convolution y[j] = sum_i c_i xx[j - i]; input index k * down of x is xx index
