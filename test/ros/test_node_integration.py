@@ -171,7 +171,12 @@ def test_live_node_rate_commands_and_clean_shutdown(spawn, listener, wait_for, r
     inside = receipt - t_start <= 5 * NS
     n_5s = int(np.count_nonzero(inside))
     print(f'vibration: {n_5s} messages in 5 s of wall time ({n_5s / 5:.1f} Hz)')
-    assert n_5s == pytest.approx(5 * RATE, rel=0.01), f'{n_5s} messages in 5 s'
+    # The node publishes ahead of the wall clock by up to its lead (lead_s, default 0.05 s)
+    # in blocks of up to 256 samples, so a wall-time window legitimately holds that much
+    # more or less than 5 s of samples (a 1 % bound, 512, was below it: a loaded CI machine
+    # once counted 50560). A node that ran slow or fast by 2 % would still fail.
+    slack = int(0.05 * RATE) + 256
+    assert abs(n_5s - 5 * RATE) <= slack, f'{n_5s} messages in 5 s'
     stamps = stamps_of([r for r, keep in zip(raws, inside) if keep])
     k = sample_indices(stamps, RATE)
     missing = int(k[-1] + 1 - k.size)
