@@ -123,19 +123,19 @@ def analyse(jobs: list[dict], results: dict, skip: float, segment: float,
         ff = fault_frequencies(spec, job['rpm'] * math.pi / 30.0)
         expected = {'bpfo': ff.bpfo_hz, 'bpfi': ff.bpfi_hz, 'shaft': ff.shaft_hz,
                     'ftf': ff.ftf_hz}
+        test_rec = bench_speed._load_record(job['out'])
+        ref_rec = bench_speed._load_record(ref['out'])
         try:
-            c = compare_records(bench_speed._load_record(job['out']),
-                                bench_speed._load_record(ref['out']), expected, skip,
-                                bench_speed.FAMILY, segment=segment)
+            c = compare_records(test_rec, ref_rec, expected, skip, bench_speed.FAMILY,
+                                segment=segment)
         except AnalysisError as exc:
             rows.append({**out, 'error': str(exc)})
             continue
         per_band = []
         for band in bands:
             try:
-                cb = compare_records(bench_speed._load_record(job['out']),
-                                     bench_speed._load_record(ref['out']), expected, skip,
-                                     bench_speed.FAMILY, band=band, segment=segment)
+                cb = compare_records(test_rec, ref_rec, expected, skip, bench_speed.FAMILY,
+                                     band=band, segment=segment)
             except AnalysisError as exc:
                 per_band.append({'band_hz': list(band), 'error': str(exc)})
                 continue

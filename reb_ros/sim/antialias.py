@@ -137,7 +137,6 @@ class DecimatingFilter:
         self.n_sub = int(n_sub)
         self.delay = int(delay) if self.n_sub > 1 else 0
         self._stages = [_Stage(t, d) for t, d in stages(self.n_sub, delay)]
-        self.taps = equivalent_taps(self.n_sub, delay)
 
     def process(self, sub: np.ndarray) -> np.ndarray:
         """Return the (n_samples, 3) filtered acceleration at the block's output instants."""
@@ -156,7 +155,7 @@ class DecimatingFilter:
         """Return the one-line description bags carry (``reb.acceleration_filter``)."""
         if self.n_sub == 1:
             return 'none: one step per sample, the acceleration is sampled'
-        parts = ' + '.join(f'{t.size} taps / {d}' for t, d in stages(self.n_sub, self.delay))
+        parts = ' + '.join(f'{st.taps.size} taps / {st.down}' for st in self._stages)
         return (f'FIR low-pass from every step: flat to {PASS_FRACTION * sample_rate:g} Hz, '
                 f'-{STOP_DB:g} dB from {STOP_FRACTION * sample_rate:g} Hz, {self.n_sub} steps '
                 f'per sample ({parts}), delay {self.delay} samples '
