@@ -47,10 +47,18 @@ run: venv
 
 # PYTHONSAFEPATH keeps the checkout off sys.path (python -m and pytest-xdist workers would
 # put the current directory first), so the tests import the installed reb_ros.
+# Two runs: the ROS tests time a live node against the wall clock, so they do not share the
+# two cores with the numerical tests (a Dask sweep test alone starts two busy workers).
+# Exit status 5 is "no test selected" (PYTEST_ARGS -k may select from one run only).
 test: venv
 	@export ROS_DOMAIN_ID=$$((RANDOM % 100 + 1)) PYTHONSAFEPATH=1 REB_ROS_TEST_INSTALLED=1; \
 	echo "ROS_DOMAIN_ID=$$ROS_DOMAIN_ID"; \
-	$(VPY) -m pytest -n 2 -q $(PYTEST_ARGS) test
+	$(VPY) -m pytest -n 2 -q $(PYTEST_ARGS) --ignore=test/ros test; a=$$?; \
+	echo '--- ROS tests (live nodes), on their own'; \
+	$(VPY) -m pytest -n 2 -q $(PYTEST_ARGS) test/ros; b=$$?; \
+	if [ $$a -eq 5 ] && [ $$b -eq 5 ]; then exit 5; fi; \
+	if [ $$a -ne 0 ] && [ $$a -ne 5 ]; then exit $$a; fi; \
+	if [ $$b -ne 0 ] && [ $$b -ne 5 ]; then exit $$b; fi
 
 lint:
 	@ruff=$$(command -v $(VENV)/bin/ruff || command -v ruff || true); \

@@ -400,8 +400,8 @@ class Listener:
         msg_type : type
             Message class.
         qos : QoSProfile, optional
-            Default: best effort, keep last 1000 (matches any publisher; deep enough for a
-            10 kHz burst).
+            Default: best effort, keep last 10240 (matches any publisher; holds 1 s of 10 kHz
+            messages, so that this process's executor may run late for a while without loss).
         raw : bool
             Receive serialised bytes.
 
@@ -414,7 +414,7 @@ class Listener:
         from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 
         if qos is None:
-            qos = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1000,
+            qos = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=10240,
                              reliability=ReliabilityPolicy.BEST_EFFORT)
         inbox = Inbox()
         self._pause()

@@ -116,6 +116,32 @@ def stamps_of(raws: list[bytes]) -> np.ndarray:
     return np.array([header_stamp_ns(r) for r in raws], dtype=np.int64)
 
 
+def clock_drift(stamps: np.ndarray, receipt_ns: np.ndarray) -> tuple[float, float]:
+    """
+    Return how far the stamps fell behind the receipt clock (s) and over what span (s).
+
+    The lower envelope of receipt minus stamp, the minimum over the first and over the last
+    second, is compared: delivery and scheduling delays only ever add to a message's lag,
+    so a process that ran late for a while raises single lags but not the minimum over 1 s.
+    """
+    lag = receipt_ns - stamps
+    first = receipt_ns - receipt_ns[0] <= NS
+    last = receipt_ns[-1] - receipt_ns <= NS
+    i = int(np.argmin(np.where(first, lag, np.iinfo(np.int64).max)))
+    j = int(np.argmin(np.where(last, lag, np.iinfo(np.int64).max)))
+    return (lag[j] - lag[i]) / NS, (receipt_ns[j] - receipt_ns[i]) / NS
+
+
+def node_timing(diags) -> str:
+    """Return the node's own timing figures from its last /diagnostics message."""
+    msgs = diags.snapshot()[0]
+    if not msgs:
+        return 'no diagnostics received'
+    v = diag_values(msgs[-1])
+    return ', '.join(f'{key} {v.get(key)}' for key in (
+        'real-time factor', 'buffer lead (s)', 'late samples', 'behind real time'))
+
+
 def cage_target(omega: float) -> float:
     """Cage speed (rad/s) the node's bearing should reach at shaft speed omega: 2 pi FTF."""
     return 2.0 * math.pi * fault_frequencies(load_spec('er16k'), omega).ftf_hz
@@ -159,25 +185,28 @@ def test_live_node_rate_commands_and_clean_shutdown(spawn, listener, wait_for, r
     wait_for(lambda: len(vib) > 0 or not node.alive(), START_TIMEOUT, 'the first vibration')
     assert node.alive(), node.output()
 
-    # 1. Rate over 5 s of wall time, and stamps exactly 1/rate apart; after 1 s, so that
-    # the start-up (the first samples may come in a burst) is not part of it.
+    # 1. Rate: the stamps, exactly 1/rate apart, advance with the wall clock. Measured after
+    # 1 s, so that the start-up (the first samples may come in a burst) is not part of it.
     wait_for(lambda: len(vib) >= RATE, 10, '1 s of vibration')
     vib.clear()
     wait_for(lambda: len(vib) > 0, 10, 'vibration after clearing')
     t_start = vib.snapshot()[1][0]
-    wait_for(lambda: vib.snapshot()[1][-1] - t_start >= 5 * NS, 20, '5 s of vibration')
+    wait_for(lambda: vib.snapshot()[1][-1] - t_start >= 6 * NS, 20, '6 s of vibration')
     raws, receipt = vib.snapshot()
     receipt = np.array(receipt, dtype=np.int64)
-    inside = receipt - t_start <= 5 * NS
-    n_5s = int(np.count_nonzero(inside))
+    stamps = stamps_of(raws)
+    n_5s = int(np.count_nonzero(receipt - t_start <= 5 * NS))
     print(f'vibration: {n_5s} messages in 5 s of wall time ({n_5s / 5:.1f} Hz)')
-    # The node publishes ahead of the wall clock by up to its lead (lead_s, default 0.05 s)
-    # in blocks of up to 256 samples, so a wall-time window legitimately holds that much
-    # more or less than 5 s of samples (a 1 % bound, 512, was below it: a loaded CI machine
-    # once counted 50560). A node that ran slow or fast by 2 % would still fail.
-    slack = int(0.05 * RATE) + 256
-    assert abs(n_5s - 5 * RATE) <= slack, f'{n_5s} messages in 5 s'
-    stamps = stamps_of([r for r, keep in zip(raws, inside) if keep])
+    drift, span = clock_drift(stamps, receipt)
+    print(f'stamps fall behind the wall clock by {drift * 1e3:+.1f} ms in {span:.2f} s')
+    # The node publishes each sample up to its lead (lead_s, default 0.05 s) before its
+    # stamp, so the earliest receipt relative to the stamp may move by that much; a node
+    # 2 % slow or fast (100 ms in 5 s) fails. A count of receipts in a wall-time window is
+    # no such measure: it also counts how late this process's executor ran (a loaded CI
+    # machine once counted 49827 against 51200 while the node reported no late sample).
+    assert abs(drift) <= 0.05 + 0.025, (
+        f'stamps drift {drift * 1e3:+.1f} ms from the wall clock in {span:.2f} s; node: '
+        f'{node_timing(diags)}')
     k = sample_indices(stamps, RATE)
     missing = int(k[-1] + 1 - k.size)
     print(f'stamps on the exact 1/{RATE} s grid; {missing} of {k[-1] + 1} samples dropped')
