@@ -645,6 +645,16 @@ def _spin_until(executor: Any, done: Callable[[], bool], deadline: float,
             tick()
 
 
+def _drain_backlog(executor: Any, stats: HzStats, limit_s: float = 0.1) -> None:
+    """Spin without waiting until a spin delivers no message (at most ``limit_s``)."""
+    end = time.monotonic() + limit_s
+    while time.monotonic() < end:
+        before = stats.total
+        executor.spin_once(timeout_sec=0.0)
+        if stats.total == before:
+            return
+
+
 # -------------------------------------------------------------------------------------- list
 
 def list_topics(*, spin_time: float = 3.0, include_hidden: bool = False,
@@ -785,6 +795,12 @@ class HzStats:
         self.stamp_ns: deque[int] = deque(maxlen=window)
         self.total = 0
 
+    def reset(self) -> None:
+        """Forget every message so far."""
+        self.receipt_ns.clear()
+        self.stamp_ns.clear()
+        self.total = 0
+
     def add(self, receipt_ns: int, stamp_ns: int | None) -> None:
         """Record one message."""
         self.total += 1
@@ -905,6 +921,12 @@ def hz(topic: str, *, window: int = 10000, duration: float | None = None,
             _spin_until(executor, lambda: bool(first), wait_deadline, tick)
             if not first:
                 raise TopicError(f'Topic {name!r}: no message arrived before the timeout.')
+            # What queued up between the subscription's match and the first spin comes in a
+            # burst that is not the topic's rate (a loaded machine once showed 16 of 167
+            # messages at 10 us intervals, 55 Hz for a 50 Hz publisher): measure after it.
+            _drain_backlog(executor, stats)
+            stats.reset()
+            first[0] = time.monotonic()
             end = math.inf if duration is None else first[0] + duration
             _spin_until(executor, lambda: False, end, tick)
         finally:

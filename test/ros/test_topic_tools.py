@@ -105,6 +105,33 @@ def test_header_stamp_read_from_raw_cdr():
     assert tools.header_stamp_ns(serialize_message(msg)) == 1234 * 10**9 + 987_654_321
 
 
+def test_hz_measures_after_the_start_up_backlog():
+    # An executor that delivers a backlog of 16 queued messages, one per spin (as the events
+    # executor does), and then nothing: the drain takes exactly the backlog.
+    stats = tools.HzStats(100)
+    backlog = [16]
+
+    class Executor:
+        def spin_once(self, timeout_sec: float) -> None:
+            if backlog[0] > 0:
+                backlog[0] -= 1
+                stats.add(0, None)
+
+    tools._drain_backlog(Executor(), stats)
+    assert stats.total == 16 and backlog[0] == 0
+    # A topic that never pauses: the drain gives up after its limit instead of hanging.
+    endless = tools.HzStats(10)
+
+    class Busy:
+        def spin_once(self, timeout_sec: float) -> None:
+            endless.add(0, None)
+
+    tools._drain_backlog(Busy(), endless, limit_s=0.05)
+    assert endless.total > 0
+    endless.reset()
+    assert endless.total == 0 and math.isnan(endless.receipt_rate())
+
+
 # --------------------------------------------------------------------------- with processes
 
 def test_pub_echo_hz_list_on_chatter(spawn, listener):
