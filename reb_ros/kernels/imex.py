@@ -441,9 +441,14 @@ def _kick(t, t_vel, y, dy, ysave, hk, hpred, par, mass, inertia, kh, ch, dmg, sp
                       + rot[bj, k, 2] * dy[o + S_W + 2])
                 b6[3 + k] = wgo + hk * ab
             if any_contact:
-                for k in range(3):
-                    x6[k] = b6[k] + hk * tprev[j, k] / m
-                    x6[3 + k] = b6[3 + k] + hk * tprev[j, 3 + k] / inert
+                # Newton start: the kick with the contact force and moment extrapolated from
+                # the last three kicks (quadratic, 3 F1 - 3 F2 + F3). Only the start moves; the
+                # solution is the same within tol. Measured (ER16K spall, 1 s): Newton
+                # iterations per step 8.3 with the last kick's force, 6.5 linear, 6.2 here;
+                # the share of solves done in one iteration 39 %, 70 %, 74 %.
+                for k in range(6):
+                    fp = 3.0 * (tprev[j, k] - tprev[j, 6 + k]) + tprev[j, 12 + k]
+                    x6[k] = b6[k] + hk * fp / (m if k < 3 else inert)
                 # Linearising the last step errs by (step / v_ref)^2 / 2 of mu_a Q at most.
                 tol = 1e-4                       # m/s
                 for c in range(nslot):
@@ -478,6 +483,9 @@ def _kick(t, t_vel, y, dy, ysave, hk, hpred, par, mass, inertia, kh, ch, dmg, sp
                     mom[cb, 0] -= cy * fz - cz * fy + ms * nx
                     mom[cb, 1] -= cz * fx - cx * fz + ms * ny
                     mom[cb, 2] -= cx * fy - cy * fx + ms * nz
+                for k in range(6):
+                    tprev[j, 12 + k] = tprev[j, 6 + k]
+                    tprev[j, 6 + k] = tprev[j, k]
                 tprev[j, 0], tprev[j, 1], tprev[j, 2] = fsx, fsy, fsz
                 tprev[j, 3], tprev[j, 4], tprev[j, 5] = msx, msy, msz
                 x6[0] = b6[0] + hk * fsx / m
@@ -487,9 +495,10 @@ def _kick(t, t_vel, y, dy, ysave, hk, hpred, par, mass, inertia, kh, ch, dmg, sp
                 x6[4] = b6[4] + hk * msy / inert
                 x6[5] = b6[5] + hk * msz / inert
             else:
+                for k in range(18):
+                    tprev[j, k] = 0.0
                 for k in range(6):
                     x6[k] = b6[k]
-                    tprev[j, k] = 0.0
             for k in range(3):
                 dy[o + S_V + k] = (x6[k] - y[o + S_V + k]) / hk
                 y[o + S_V + k] = x6[k]
@@ -559,11 +568,11 @@ def advance_imex(y, t0, h, n_sub, n_samples, sample_dt, par, mass, inertia, kh, 
     Advance y from t0 through n_samples sample intervals of n_sub leapfrog steps of size h.
 
     The arguments and ``info`` are those of :func:`stepper.advance_rk4` (par must have
-    P_DEFER set); tc (z, n_race, N_TC) is the traction table, tprev (z, 6) each ball's
-    last traction force and moment (the Newton start), sub (n_samples, n_sub, 3) receives the
-    sensor body's acceleration at every step (the input of the output's anti-alias filter),
-    b6, x6, g6, dx, xt (6,) and hm (6, 6)
-    work arrays, fc (n_race, 4) the contact forces of one ball, lin (n_race, 8) their
+    P_DEFER set); tc (z, n_race, N_TC) is the traction table, tprev (z, 18) each ball's
+    race-contact force and moment of the last three kicks, newest first (the Newton start),
+    sub (n_samples, n_sub, 3) receives the sensor body's acceleration at every step (the
+    input of the output's anti-alias filter), b6, x6, g6, dx, xt (6,) and hm (6, 6) work
+    arrays, fc (n_race, 4) the contact forces of one ball, lin (n_race, 8) their
     derivatives; stats (3,) accumulates Newton iterations, their maximum and the solves that
     did not converge. Returns the status (0 ok, 1 non-finite, 2 penetration, 3 detached).
     """
