@@ -21,7 +21,8 @@ Every run is a child process (``bench_speed.py --row``); ``--jobs`` of them run 
 timings of concurrent runs share the machine, so the real-time factors printed here are not
 the speed figures; those are ``bench_speed.py``'s). With ``--keep DIR`` the records are kept
 there (``NAME-ROW.npz`` with the job beside it as ``.json``) and a rerun with the same job
-reuses them, so a long study can be resumed or re-analysed (``--analyse-only``).
+reuses them, so a long study can be resumed or re-analysed (``--analyse-only``); a change
+of any kernel source (their hash is part of the job) runs them again.
 
 ``--bands LO-HI,...`` compares the envelope amplitudes in further demodulation bands too
 (the main table uses the band :func:`reb_ros.analysis.analyze` chooses for the reference by
@@ -62,8 +63,11 @@ def plan(name: str, args: argparse.Namespace, out_dir: str) -> list[dict]:
         step = args.step
     else:
         step = spec.solver.imex_time_step if method == 'imex' else spec.solver.time_step
+    from reb_ros.kernels._jit import _sources_hash
+
+    # The kernels' source hash is part of the job: kept records of other kernels are rerun.
     base = {'bearing': name, 'rpm': rpm, 'radial': radial, 'axial': axial,
-            'fidelity': 'full', 'method': method}
+            'fidelity': 'full', 'method': method, 'kernels': _sources_hash()}
     rows = [('test', step, args.duration),
             ('ref', step / args.ref_divisor, args.ref_duration or args.duration)]
     if args.check_divisor > 0 and args.check_duration > 0:
