@@ -18,7 +18,7 @@ import pytest
 from reb_ros.errors import IntegrationError, ModelError
 from reb_ros.kernels import layout as L
 from reb_ros.kernels.imex import _energy, solve_ball
-from reb_ros.model.build import build
+from reb_ros.model.build import Defect, build
 from reb_ros.model.initial import initial_state
 from reb_ros.sim.simulator import RunConfig, Simulator, constant, resolve_method
 from reb_ros.spec import fault_frequencies, load_spec
@@ -147,6 +147,23 @@ def test_implicit_traction_conserves_linear_momentum():
     # The contacts carried load and traction acted (the balls were spun up from rest).
     assert max(loads) > 50.0
     assert sim.newton[0] > 0
+
+
+@pytest.mark.parametrize('name, defects, bound', [
+    # Newton iterations per step over the first 0.4 s (measured 6.4 and 19.2): starting every
+    # solve from the last kick's force takes 8.9 for the ER16K with a spall, always
+    # extrapolating 24.9 for the four-point QJ 205, whose contacts change arcs.
+    ('er16k', (Defect('outer', 0.0847, 0.13e-3),), 7.6),
+    ('qj205', (), 21.5),
+])
+def test_newton_start_follows_the_better_predictor(name, defects, bound):
+    sim = Simulator(load_spec(name), RunConfig(defects=defects))
+    assert sim.method == 'imex'
+    sim.advance(4096)
+    per_step = sim.newton[0] / (4096 * sim.n_sub)
+    print(f'{name}: {per_step:.2f} Newton iterations per step, largest solve {sim.newton[1]:g}')
+    assert per_step < bound
+    assert sim.newton[2] == 0          # every solve converged
 
 
 def test_imex_reproduces_rk4_on_the_same_traction():

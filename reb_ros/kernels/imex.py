@@ -441,13 +441,20 @@ def _kick(t, t_vel, y, dy, ysave, hk, hpred, par, mass, inertia, kh, ch, dmg, sp
                       + rot[bj, k, 2] * dy[o + S_W + 2])
                 b6[3 + k] = wgo + hk * ab
             if any_contact:
-                # Newton start: the kick with the contact force and moment extrapolated from
-                # the last three kicks (quadratic, 3 F1 - 3 F2 + F3). Only the start moves; the
-                # solution is the same within tol. Measured (ER16K spall, 1 s): Newton
-                # iterations per step 8.3 with the last kick's force, 6.5 linear, 6.2 here;
-                # the share of solves done in one iteration 39 %, 70 %, 74 %.
+                # Newton start: the kick with the contact force and moment of the last kick
+                # (F1), or extrapolated quadratically from the last three (3 F1 - 3 F2 + F3)
+                # when that predicted this ball's last force better (tprev[j, 18]): smooth
+                # rolling favours the extrapolation, an impact or a contact changing arc
+                # (four-point) the last force. Only the start moves; the solution is the same
+                # within tol. Measured (0.4 s; Newton iterations per step, last force /
+                # always extrapolated / this): ER16K spall 8.9 / 6.6 / 6.4, SKF 61912 spall
+                # 21.3 / 15.8 / 15.8, QJ 205 19.3 / 24.9 / 19.2; the largest solve in the
+                # SKF 61912 16 / 58 / 14 iterations.
+                quad = tprev[j, 18] > 0.5
                 for k in range(6):
-                    fp = 3.0 * (tprev[j, k] - tprev[j, 6 + k]) + tprev[j, 12 + k]
+                    fp = tprev[j, k]
+                    if quad:
+                        fp = 3.0 * (fp - tprev[j, 6 + k]) + tprev[j, 12 + k]
                     x6[k] = b6[k] + hk * fp / (m if k < 3 else inert)
                 # Linearising the last step errs by (step / v_ref)^2 / 2 of mu_a Q at most.
                 tol = 1e-4                       # m/s
@@ -483,6 +490,13 @@ def _kick(t, t_vel, y, dy, ysave, hk, hpred, par, mass, inertia, kh, ch, dmg, sp
                     mom[cb, 0] -= cy * fz - cz * fy + ms * nx
                     mom[cb, 1] -= cz * fx - cx * fz + ms * ny
                     mom[cb, 2] -= cx * fy - cy * fx + ms * nz
+                # Which start would have predicted this force better (max norm)?
+                err_q = max(abs(fsx - 3.0 * (tprev[j, 0] - tprev[j, 6]) - tprev[j, 12]),
+                            abs(fsy - 3.0 * (tprev[j, 1] - tprev[j, 7]) - tprev[j, 13]),
+                            abs(fsz - 3.0 * (tprev[j, 2] - tprev[j, 8]) - tprev[j, 14]))
+                err_c = max(abs(fsx - tprev[j, 0]), abs(fsy - tprev[j, 1]),
+                            abs(fsz - tprev[j, 2]))
+                tprev[j, 18] = 1.0 if err_q < err_c else 0.0
                 for k in range(6):
                     tprev[j, 12 + k] = tprev[j, 6 + k]
                     tprev[j, 6 + k] = tprev[j, k]
@@ -495,7 +509,7 @@ def _kick(t, t_vel, y, dy, ysave, hk, hpred, par, mass, inertia, kh, ch, dmg, sp
                 x6[4] = b6[4] + hk * msy / inert
                 x6[5] = b6[5] + hk * msz / inert
             else:
-                for k in range(18):
+                for k in range(19):
                     tprev[j, k] = 0.0
                 for k in range(6):
                     x6[k] = b6[k]
@@ -568,8 +582,9 @@ def advance_imex(y, t0, h, n_sub, n_samples, sample_dt, par, mass, inertia, kh, 
     Advance y from t0 through n_samples sample intervals of n_sub leapfrog steps of size h.
 
     The arguments and ``info`` are those of :func:`stepper.advance_rk4` (par must have
-    P_DEFER set); tc (z, n_race, N_TC) is the traction table, tprev (z, 18) each ball's
-    race-contact force and moment of the last three kicks, newest first (the Newton start),
+    P_DEFER set); tc (z, n_race, N_TC) is the traction table, tprev (z, 19) each ball's
+    race-contact force and moment of the last three kicks, newest first, and which Newton
+    start to take (1: extrapolated, 0: the last force),
     sub (n_samples, n_sub, 3) receives the sensor body's acceleration at every step (the
     input of the output's anti-alias filter), b6, x6, g6, dx, xt (6,) and hm (6, 6) work
     arrays, fc (n_race, 4) the contact forces of one ball, lin (n_race, 8) their

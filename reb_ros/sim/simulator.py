@@ -341,7 +341,7 @@ class Simulator:
             self._par[L.P_DEFER] = 1.0
             self._par[L.P_VSLIPI] = spec.lubricant.imex_slip_velocity_floor
             self._tc = np.zeros((z, n_race, L.N_TC))
-            self._tprev = np.zeros((z, 18))   # the last 3 kicks' contact force, moment
+            self._tprev = np.zeros((z, 19))   # last 3 kicks' force, moment; start
             self._w6 = [np.zeros(6) for _ in range(5)]
             self._hm = np.zeros((6, 6))
             self._fc = np.zeros((n_race, 4))
