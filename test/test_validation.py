@@ -95,7 +95,20 @@ def test_cage_leads_kinematics_only_with_gravity():
 
 
 @pytest.mark.slow
-def test_outer_race_spall_shows_bpfo_and_the_healthy_bearing_does_not():
+def test_outer_race_spall_shows_bpfo_far_above_the_healthy_bearing():
+    """
+    Detect the spall's BPFO family at its frequency, far above the healthy bearing's line.
+
+    A healthy bearing under a radial load has a BPFO line of its own: the balls passing
+    through the load zone vary the ring's compliance at BPFO (Harris & Kotzalas, Essential
+    Concepts, ch. 7, varying-compliance vibration). Whether a 3 s record *detects* it is
+    chance: in 8 s healthy records (the analysis band chosen for each) the model detected it
+    both before and after the Newton-start change of the imex stepper (x1 peak 9.0 and 6.2
+    times the local median, 5.0e-4 and 4.4e-4 m/s^2). So the healthy check is on its level:
+    in the spall's band, the spall's line is 747-840 times the healthy one in 3 s records;
+    a spall that did nothing would give about 1. BPFI, with no inner-ring defect, is not
+    detected in either record.
+    """
     kin = own_kinematics(SPEED)
     damaged = run([Defect('outer', 0.0847, 0.13e-3)])
     rep = fault_report(damaged)
@@ -106,7 +119,7 @@ def test_outer_race_spall_shows_bpfo_and_the_healthy_bearing_does_not():
 
     healthy = run()
     rep_h = fault_report(healthy)
-    assert not rep_h.detected['bpfo'] and not rep_h.detected['bpfi']
+    assert not rep_h.detected['bpfi']
     check_cage(healthy)
     # Same band for both: the one the analysis picked for the damaged signal.
     amp = []
@@ -117,7 +130,7 @@ def test_outer_race_spall_shows_bpfo_and_the_healthy_bearing_does_not():
                        for k in (1, 2, 3)))
     ratio = amp[0] / amp[1]
     print(f'BPFO envelope amplitude damaged / healthy = {ratio:.1f}')
-    assert ratio > 5.0, amp
+    assert ratio > 100.0, amp
     check_reduced_keeps_the_signature([Defect('outer', 0.0847, 0.13e-3)], damaged, rep, 'bpfo')
 
 
