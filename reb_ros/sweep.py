@@ -395,7 +395,7 @@ def run_case(case: dict, out_dir: str) -> dict:
             'reb.fidelity': config.fidelity,
             'reb.sample_rate_hz': repr(config.sample_rate),
             'reb.sensor': config.sensor,
-            'reb.solver': f'{sim.integrator} h={sim.h:.6e} s',
+            'reb.solver': sim.solver,
             'reb.acceleration_filter': sim.acceleration_filter,
             'reb.sweep.case': json.dumps({k: case[k] for k in (*CASE_KEYS, 'case_id')},
                                          sort_keys=True),

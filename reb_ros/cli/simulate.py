@@ -247,7 +247,7 @@ def run(args: argparse.Namespace) -> int:
         'reb.sample_rate_hz': repr(config.sample_rate),
         'reb.sensor': config.sensor,
         'reb.damage': ';'.join(args.damage),
-        'reb.solver': f'{sim.integrator} h={sim.h:.6e} s',
+        'reb.solver': sim.solver,
         'reb.acceleration_filter': sim.acceleration_filter,
     }
     progress = Progress(args.duration, not args.quiet)

@@ -364,6 +364,12 @@ def solve_ball(tc, j, nslot, r_ball, b, x, m, inert, h, g, hm, fc, lin, dx, xt, 
 
 
 @jit
+def _extrapolated(tprev, j, k):
+    """Component k of ball j's contact force and moment, extrapolated: 3 F1 - 3 F2 + F3."""
+    return 3.0 * (tprev[j, k] - tprev[j, 6 + k]) + tprev[j, 12 + k]
+
+
+@jit
 def _quat_advance(y, o, w1, w2, w3, h):
     """Q <- q (x) exp(h w / 2) for the body-frame angular velocity w held over the step."""
     th2 = (w1 * w1 + w2 * w2 + w3 * w3) * h * h
@@ -452,9 +458,7 @@ def _kick(t, t_vel, y, dy, ysave, hk, hpred, par, mass, inertia, kh, ch, dmg, sp
                 # SKF 61912 16 / 58 / 14 iterations.
                 quad = tprev[j, 18] > 0.5
                 for k in range(6):
-                    fp = tprev[j, k]
-                    if quad:
-                        fp = 3.0 * (fp - tprev[j, 6 + k]) + tprev[j, 12 + k]
+                    fp = _extrapolated(tprev, j, k) if quad else tprev[j, k]
                     x6[k] = b6[k] + hk * fp / (m if k < 3 else inert)
                 # Linearising the last step errs by (step / v_ref)^2 / 2 of mu_a Q at most.
                 tol = 1e-4                       # m/s
@@ -491,9 +495,9 @@ def _kick(t, t_vel, y, dy, ysave, hk, hpred, par, mass, inertia, kh, ch, dmg, sp
                     mom[cb, 1] -= cz * fx - cx * fz + ms * ny
                     mom[cb, 2] -= cx * fy - cy * fx + ms * nz
                 # Which start would have predicted this force better (max norm)?
-                err_q = max(abs(fsx - 3.0 * (tprev[j, 0] - tprev[j, 6]) - tprev[j, 12]),
-                            abs(fsy - 3.0 * (tprev[j, 1] - tprev[j, 7]) - tprev[j, 13]),
-                            abs(fsz - 3.0 * (tprev[j, 2] - tprev[j, 8]) - tprev[j, 14]))
+                err_q = max(abs(fsx - _extrapolated(tprev, j, 0)),
+                            abs(fsy - _extrapolated(tprev, j, 1)),
+                            abs(fsz - _extrapolated(tprev, j, 2)))
                 err_c = max(abs(fsx - tprev[j, 0]), abs(fsy - tprev[j, 1]),
                             abs(fsz - tprev[j, 2]))
                 tprev[j, 18] = 1.0 if err_q < err_c else 0.0

@@ -190,6 +190,7 @@ def advance_reduced(y, t0, h, n_sub, n_samples, sample_dt, par, rpar, kh, ch, dm
     n = y.shape[0]
     reset_info(info, n_samples)
     outer_sensor = int(par[P_SENSOR]) == 0
+    base = R_OUT if outer_sensor else R_IN          # the sensor ring's state
     gamma = rpar[RP_GAMMA]
     for row in range(n_samples):
         t_row = t0 + row * sample_dt
@@ -197,7 +198,6 @@ def advance_reduced(y, t0, h, n_sub, n_samples, sample_dt, par, rpar, kh, ch, dm
             t = t_row + s * h
             omega = rhs_reduced(t, y, k1, par, rpar, kh, ch, dmg, sp_t, sp_v, ld_t, ld_v,
                                 loads)
-            base = R_OUT if outer_sensor else R_IN
             for k in range(3):
                 sub[row, s, k] = k1[base + 3 + k]
             if s == 0:

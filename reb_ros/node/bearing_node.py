@@ -389,7 +389,7 @@ class BearingNode(Node):
             'reb.node': self.get_fully_qualified_name(),
             'reb.clock_mode': s.clock_mode,
             'reb.version': __version__,
-            'reb.solver': f'{self.sim.integrator} h={self.sim.h:.6e} s',
+            'reb.solver': self.sim.solver,
             'reb.acceleration_filter': self.sim.acceleration_filter,
         }
         split_bytes = int(round(s.record_split_size_mb * 1e6))

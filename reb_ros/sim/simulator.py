@@ -372,6 +372,11 @@ class Simulator:
         """The scheme that advances this run: 'imex' or 'rk4' (the reduced model uses RK4)."""
         return 'rk4' if self.method == 'reduced' else self.method
 
+    @property
+    def solver(self) -> str:
+        """Describe the integrator and its step (bags: ``reb.solver``)."""
+        return f'{self.integrator} h={self.h:.6e} s'
+
     def speed(self) -> float:
         """Imposed inner-ring speed at the present time (rad/s)."""
         return float(self._profile_now(self._sp_t, self._sp_v)[0])
