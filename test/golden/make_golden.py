@@ -1,0 +1,115 @@
+"""
+Regenerate the golden trajectories: ``python test/golden/make_golden.py`` (from the checkout).
+
+For every bundled bearing and every integrator it supports (imex: ball bearings; rk4: all;
+reduced: where the reduced model describes the bearing), the first 48 samples (4.7 ms at
+10240 Hz, before the model's chaos separates runs: a perturbation grows about e-fold in
+2 ms) of every published output, the state at four block edges and the solver's counters.
+The run has an outer-race spall under the load and a speed ramp commanded at a block edge,
+so the defect, the command and the block-edge paths are all on it.
+
+Regenerating moves the reference of ``test/test_golden.py``: do it only on purpose, and say
+why in the commit that carries the new files.
+"""
+
+from __future__ import annotations
+
+import argparse
+from dataclasses import replace
+import math
+from pathlib import Path
+import sys
+
+import numpy as np
+
+HERE = Path(__file__).resolve().parent
+N_BLOCKS = 4
+BLOCK = 12
+RATE = 10240.0
+OUTPUTS = ('acceleration', 'angular_velocity', 'shaft_speed', 'cage_speed', 'ring_position',
+           'ring_tilt', 'load_inner', 'load_outer', 'drive_torque')
+
+
+def cases() -> list[tuple[str, str]]:
+    """Return (bearing, method) for every bundled bearing and integrator it supports."""
+    from reb_ros.sim.simulator import reduced_unsupported
+    from reb_ros.spec import load_spec
+    from reb_ros.spec.load import bundled_names
+
+    out = []
+    for name in bundled_names():
+        spec = load_spec(name)
+        if spec.rolling_element.kind == 'ball':
+            out.append((name, 'imex'))
+        out.append((name, 'rk4'))
+        if not reduced_unsupported(spec):
+            out.append((name, 'reduced'))
+    return out
+
+
+def counters(sim) -> dict[str, int]:
+    """Return the solver's work counters (the imex stepper's Newton counts too)."""
+    c = {'steps': sim.counters.steps, 'rhs_evaluations': sim.counters.rhs_evaluations,
+         'samples': sim.counters.samples, 'n_sub': sim.n_sub}
+    newton = getattr(sim, 'newton', None)
+    if newton is not None:
+        c.update(newton_iterations=int(newton[0]), newton_max=int(newton[1]),
+                 newton_unconverged=int(newton[2]))
+    return c
+
+
+def run(name: str, method: str) -> dict[str, np.ndarray]:
+    """Run one golden case and return its arrays by name."""
+    from reb_ros.model.build import Defect
+    from reb_ros.sim.simulator import RunConfig, Simulator, constant, default_load
+    from reb_ros.spec import load_spec
+
+    spec = load_spec(name)
+    if method != 'reduced':
+        spec = replace(spec, solver=replace(spec.solver, method=method))
+    radial, axial = default_load(spec)
+    config = RunConfig(
+        speed=constant(200.0 * math.pi / 30.0),
+        load=constant([0.0, -radial, axial, 0.0, 0.0, 0.0], 6),
+        sample_rate=RATE,
+        defects=(Defect(site='outer', width=0.08, depth=0.1e-3, position=-0.5 * math.pi),),
+        fidelity='reduced' if method == 'reduced' else 'full')
+    sim = Simulator(spec, config)
+    assert sim.method == method, (name, method, sim.method)
+    blocks, states = [], [sim.y.copy()]
+    for k in range(N_BLOCKS):
+        if k == 2:
+            sim.set_speed(250.0 * math.pi / 30.0, ramp_time=0.002)
+        blocks.append(sim.advance(BLOCK))
+        states.append(sim.y.copy())
+    arrays = {f'out_{key}': np.concatenate([getattr(b, key) for b in blocks])
+              for key in OUTPUTS}
+    if blocks[0].race_loads is not None:
+        arrays['out_race_loads'] = np.concatenate([b.race_loads for b in blocks])
+    arrays['state'] = np.stack(states)
+    for key, value in counters(sim).items():
+        arrays[f'count_{key}'] = np.array(value)
+    return arrays
+
+
+def path_of(name: str, method: str) -> Path:
+    """Return the golden file of one case."""
+    return HERE / f'{name}-{method}.npz'
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Write every golden file (or those of --only NAME-METHOD)."""
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[1])
+    parser.add_argument('--only', action='append', default=[],
+                        help='regenerate only this case (e.g. er16k-imex); repeatable')
+    args = parser.parse_args(argv)
+    for name, method in cases():
+        if args.only and f'{name}-{method}' not in args.only:
+            continue
+        np.savez_compressed(path_of(name, method), **run(name, method))
+        print(f'wrote {path_of(name, method).name}', file=sys.stderr)
+    return 0
+
+
+if __name__ == '__main__':
+    sys.exit(main())
