@@ -40,6 +40,7 @@ DAMAGE = 'outer:width=0.0847,depth=0.13e-3'
 def _config(damage: list[str]):
     """Return the RunConfig and block size that ``reb simulate er16k [--damage ...]`` uses."""
     from reb_ros.cli import simulate
+    from reb_ros.spec import load_spec
 
     parser = argparse.ArgumentParser()
     simulate.add_arguments(parser)
@@ -47,6 +48,7 @@ def _config(damage: list[str]):
     for d in damage:
         argv += ['--damage', d]
     args = parser.parse_args(argv)
+    args.spec = load_spec(BEARING)
     return simulate.run_config(args), args.block
 
 

@@ -14,6 +14,7 @@ removed and redone; a case with its marker is skipped by a rerun.
 
 from __future__ import annotations
 
+import dataclasses
 import hashlib
 import itertools
 import json
@@ -24,13 +25,13 @@ import shutil
 import time
 from typing import Any, Iterable
 
-from .errors import RebError
+from . import defaults as D
+from .errors import ModelError, RebError
+from .model.defect import KEYS as DEFECT_KEYS, Defect
 
 __all__ = ['SweepError', 'CASE_KEYS', 'load_sweep', 'expand_sweep', 'case_id', 'run_case',
            'is_finished', 'INDEX_COLUMNS', 'write_index', 'read_index', 'run_sweep']
 
-RPM = math.pi / 30.0
-SITES = ('outer', 'inner')
 
 
 class SweepError(RebError):
@@ -41,14 +42,14 @@ class SweepError(RebError):
 CASE_KEYS: dict[str, Any] = {
     'bearing': 'er16k',
     'duration': 1.0,            # simulated time (s)
-    'sample_rate_hz': 10240.0,
-    'fidelity': 'full',         # full | reduced
-    'sensor': 'inner',
-    'speed_rpm': 200.0,         # constant inner-ring speed (rpm)
+    'sample_rate_hz': float(D.SAMPLE_RATE_HZ),
+    'fidelity': D.FIDELITIES[0],    # full | reduced
+    'sensor': D.SENSOR,             # inner | outer
+    'speed_rpm': D.SPEED_RPM,       # constant inner-ring speed (rpm)
     'speed_profile': None,      # [[t_s, rpm], ...]; overrides speed_rpm
     'radial_load': None,        # N along -y
     'axial_load': None,         # N along +z
-    'damage': 'healthy',        # healthy | {site, width, depth[, position]}
+    'damage': 'healthy',        # healthy | {site, width, depth[, position, kind, row]}
     'seed': 0,                  # seed of the random variations below
     'speed_fluctuation': 0.0,   # relative std of the speed at each knot
     'load_noise': 0.0,          # relative std of the load at each knot
@@ -83,32 +84,18 @@ def _number(where: str, key: str, value: Any, *, positive: bool = False,
 
 
 def _damage(where: str, value: Any) -> Any:
+    """Return 'healthy' or the defect mapping, checked by the rules of Defect."""
     if value in ('healthy', None):
         return 'healthy'
     if not isinstance(value, dict):
         raise SweepError(f"{_where(where, 'damage')}={value!r} must be 'healthy' or a mapping "
-                         'with site, width, depth[, position].')
-    unknown = sorted(set(value) - {'site', 'width', 'depth', 'position'})
-    if unknown:
-        raise SweepError(f"{_where(where, 'damage')}: unknown key {unknown[0]!r} (allowed: "
-                         'site, width, depth, position).')
-    for key in ('site', 'width', 'depth'):
-        if key not in value:
-            raise SweepError(f"{_where(where, 'damage')}={value!r}: missing key {key!r}.")
-    site = value['site']
-    if not isinstance(site, str) or not (
-            site in SITES or (site.startswith('ball') and site[4:].isdigit())):
-        raise SweepError(f"{_where(where, 'damage.site')}={site!r} is not outer, inner or "
-                         'ball<k>.')
-    out = {'site': site}
-    out['width'] = _number(where, 'damage.width', value['width'], positive=True)
-    if out['width'] >= math.pi:
-        raise SweepError(f"{_where(where, 'damage.width')}={value['width']!r} rad must be "
-                         'below pi.')
-    out['depth'] = _number(where, 'damage.depth', value['depth'], positive=True)
-    if 'position' in value:
-        out['position'] = _number(where, 'damage.position', value['position'])
-    return out
+                         f'with the keys {", ".join(DEFECT_KEYS)}.')
+    try:
+        defect = Defect.from_mapping(value, _where(where, 'damage') + '.')
+    except ModelError as exc:
+        raise SweepError(str(exc)) from None
+    # The keys given, normalised (numbers as floats): the case id hashes them.
+    return {k: v for k, v in defect.to_mapping().items() if k in value}
 
 
 def check_case(case: dict, where: str = '') -> dict:
@@ -132,11 +119,12 @@ def check_case(case: dict, where: str = '') -> dict:
                          'bearing name or a YAML path.')
     c['duration'] = _number(where, 'duration', c['duration'], positive=True)
     c['sample_rate_hz'] = _number(where, 'sample_rate_hz', c['sample_rate_hz'], positive=True)
-    if c['fidelity'] not in ('full', 'reduced'):
-        raise SweepError(f"{_where(where, 'fidelity')}={c['fidelity']!r} must be full or "
-                         'reduced.')
-    if c['sensor'] not in ('inner', 'outer'):
-        raise SweepError(f"{_where(where, 'sensor')}={c['sensor']!r} must be inner or outer.")
+    if c['fidelity'] not in D.FIDELITIES:
+        raise SweepError(f"{_where(where, 'fidelity')}={c['fidelity']!r} must be one of "
+                         f'{", ".join(D.FIDELITIES)}.')
+    if c['sensor'] not in D.SENSOR_BODIES:
+        raise SweepError(f"{_where(where, 'sensor')}={c['sensor']!r} must be one of "
+                         f'{", ".join(D.SENSOR_BODIES)}.')
     c['speed_rpm'] = _number(where, 'speed_rpm', c['speed_rpm'], nonneg=True)
     if c['speed_profile'] is not None:
         prof = c['speed_profile']
@@ -263,8 +251,7 @@ def build_run(case: dict):
     """Return (spec, RunConfig, resolved parameters) of a validated case."""
     import numpy as np
 
-    from .model.build import Defect
-    from .sim.simulator import Profile, RunConfig, constant, default_load
+    from .sim.simulator import Profile, RunConfig, constant
     from .spec import load_spec
 
     spec = load_spec(case['bearing'])
@@ -281,8 +268,8 @@ def build_run(case: dict):
         base = np.full(knots.size, case['speed_rpm'])
     fac_s = np.interp(base_t, knots, _fluctuate(rng, n, case['speed_fluctuation']))
     rpm = np.maximum(base * fac_s, 0.0)
-    speed = Profile(tuple(base_t.tolist()), tuple((x * RPM,) for x in rpm.tolist()))
-    radial, axial = default_load(spec)
+    speed = Profile(tuple(base_t.tolist()), tuple((x * D.RPM,) for x in rpm.tolist()))
+    radial, axial = D.default_load(spec)
     radial = radial if case['radial_load'] is None else case['radial_load']
     axial = axial if case['axial_load'] is None else case['axial_load']
     fac_l = _fluctuate(rng, n, case['load_noise'])
@@ -297,12 +284,12 @@ def build_run(case: dict):
     resolved = {'label': _label(dmg), 'defect_width_rad': 0.0, 'defect_depth_m': 0.0,
                 'defect_position_rad': float('nan')}
     if dmg != 'healthy':
-        if not case['random_position']:
-            position = dmg.get('position', -0.5 * math.pi)
-        defects = (Defect(site=dmg['site'], width=dmg['width'], depth=dmg['depth'],
-                          position=position),)
-        resolved.update(defect_width_rad=dmg['width'], defect_depth_m=dmg['depth'],
-                        defect_position_rad=position)
+        defect = Defect.from_mapping(dmg)
+        if case['random_position']:
+            defect = dataclasses.replace(defect, position=position)
+        defects = (defect,)
+        resolved.update(defect_width_rad=defect.width, defect_depth_m=defect.depth,
+                        defect_position_rad=defect.position)
     fine = np.linspace(0.0, dur, 1001)
     mean_rpm = float(np.mean(np.interp(fine, base_t, rpm)))
     resolved.update(mean_speed_rpm=mean_rpm, mean_radial_load=radial * float(np.mean(fac_l)),
@@ -356,7 +343,8 @@ def _base_row(case: dict) -> dict:
                samples=0, duration_s=0.0)
     dmg = case['damage']
     if dmg != 'healthy':
-        row.update(defect_width_rad=dmg['width'], defect_depth_m=dmg['depth'])
+        defect = Defect.from_mapping(dmg)
+        row.update(defect_width_rad=defect.width, defect_depth_m=defect.depth)
     return row
 
 
@@ -369,6 +357,7 @@ def run_case(case: dict, out_dir: str) -> dict:
     ``failed`` and the message; the marker is written only for a finished bag.
     """
     from .io import BagWriter
+    from .sim.loop import run_into
     from .sim.simulator import Simulator
     from .spec import dump_spec
     from .spec.kinematics import fault_frequencies
@@ -384,7 +373,7 @@ def run_case(case: dict, out_dir: str) -> dict:
             shutil.rmtree(bag)
         spec, config, resolved = build_run(case)
         row.update(resolved)
-        ff = fault_frequencies(spec, resolved['mean_speed_rpm'] * RPM)
+        ff = fault_frequencies(spec, resolved['mean_speed_rpm'] * D.RPM)
         row.update(shaft_hz=ff.shaft_hz, bpfo_hz=ff.bpfo_hz, bpfi_hz=ff.bpfi_hz,
                    ftf_hz=ff.ftf_hz, bsf_hz=ff.bsf_hz)
         sim = Simulator(spec, config)
@@ -401,16 +390,15 @@ def run_case(case: dict, out_dir: str) -> dict:
                                          sort_keys=True),
             'reb.sweep.label': row['label'],
         }
-        done = 0
         bag.parent.mkdir(parents=True, exist_ok=True)
+
+        def on_block(done: int) -> None:
+            if done >= n_total // 2:
+                _maybe_test_crash(cid)
+
         with BagWriter(bag, metadata=metadata, z=spec.n_elements, n_race=sim.model.n_race,
                        rows=spec.rows) as writer:
-            while done < n_total:
-                n = min(1024, n_total - done)
-                writer.write_block(sim.advance(n))
-                done += n
-                if done >= n_total // 2:
-                    _maybe_test_crash(cid)
+            done = run_into(sim, writer, n_total, on_block=on_block)
         row.update(status='ok', samples=done, duration_s=done / config.sample_rate)
     except Exception as exc:  # noqa: BLE001 -- any failure of a case is recorded in its row
         row['error'] = f'{type(exc).__name__}: {" ".join(str(exc).split())}'

@@ -311,7 +311,7 @@ def test_race_defect_sits_on_one_row(spec):
 
     m = build(spec, (Defect('outer', 0.0847, 0.13e-3, race_row=1),))
     assert m.dmg[0, L.DM_BALL] == 1.0
-    with pytest.raises(ModelError, match='race_row=2 must name one of the bearing rows 0..1'):
+    with pytest.raises(ModelError, match='row=2 must name one of the bearing rows 0..1'):
         build(spec, (Defect('outer', 0.0847, 0.13e-3, race_row=2),))
 
 

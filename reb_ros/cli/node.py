@@ -13,9 +13,8 @@ import argparse
 import json
 import math
 
+from .. import defaults as D
 from ..errors import ModelError
-
-RPM = math.pi / 30.0
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -25,13 +24,14 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument('--damage', action='append', default=[], metavar='SPEC',
                         help='SITE:width=RAD,depth=M[,position=RAD][,kind=spall|debris]; '
                              'repeat for several defects (parameter damage)')
-    parser.add_argument('--fidelity', choices=('auto', 'full', 'reduced'),
+    parser.add_argument('--fidelity', choices=D.NODE_FIDELITIES,
                         help='model fidelity (parameter fidelity, default auto)')
     parser.add_argument('--speed-rpm', type=float,
-                        help='initial shaft speed (rpm; parameter shaft_speed, default 200)')
+                        help='initial shaft speed (rpm; parameter shaft_speed, default '
+                             f'{D.SPEED_RPM:g})')
     parser.add_argument('--radial-load', type=float,
                         help='initial radial load along -y (N; parameter radial_load, '
-                             'default 1600)')
+                             f'default {D.LOAD:g})')
     parser.add_argument('--axial-load', type=float,
                         help='initial axial load along +z (N; parameter axial_load)')
     parser.add_argument('--clock-mode', choices=('realtime', 'sim'),
@@ -83,7 +83,7 @@ def ros_arguments(args: argparse.Namespace) -> list[str]:
     if args.fidelity:
         params.append(('fidelity', args.fidelity))
     if args.speed_rpm is not None:
-        params.append(('shaft_speed', _number('--speed-rpm', args.speed_rpm * RPM, 0.0)))
+        params.append(('shaft_speed', _number('--speed-rpm', args.speed_rpm * D.RPM, 0.0)))
     if args.radial_load is not None:
         params.append(('radial_load', _number('--radial-load', args.radial_load)))
     if args.axial_load is not None:

@@ -16,13 +16,12 @@ import sys
 import time
 from typing import TYPE_CHECKING
 
-from ..errors import ModelError, RebError
+from .. import defaults as D
+from ..errors import ModelError
 
 if TYPE_CHECKING:
-    from ..model.build import Defect
+    from ..model.defect import Defect
     from ..sim.simulator import RunConfig
-
-RPM = math.pi / 30.0
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -30,14 +29,15 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument('bearing', help='bundled bearing name (er16k, ...) or a YAML path')
     parser.add_argument('--duration', type=float, required=True,
                         help='simulated time (s)')
-    parser.add_argument('--speed-rpm', type=float, default=200.0,
-                        help='inner-ring speed (rpm, default 200); 0 is the static case')
+    parser.add_argument('--speed-rpm', type=float, default=D.SPEED_RPM,
+                        help=f'inner-ring speed (rpm, default {D.SPEED_RPM:g}); 0 is the '
+                             'static case')
     parser.add_argument('--radial-load', type=float, default=None,
-                        help='radial force on the inner ring along -y (N; default 1600, 0 for '
-                             'a thrust bearing)')
+                        help=f'radial force on the inner ring along -y (N; default '
+                             f'{D.LOAD:g}, 0 for a thrust bearing)')
     parser.add_argument('--axial-load', type=float, default=None,
-                        help='axial force on the inner ring along +z (N; default 0, 1600 for '
-                             'a thrust bearing)')
+                        help=f'axial force on the inner ring along +z (N; default 0, '
+                             f'{D.LOAD:g} for a thrust bearing)')
     parser.add_argument('--speed-profile', metavar='CSV',
                         help='piecewise-linear speed: rows "t_s,speed_rpm" (overrides '
                              '--speed-rpm)')
@@ -49,79 +49,34 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                              '[,row=R]; SITE is outer, inner or ball<k>; row: the raceway row '
                              'of a race defect (multi-row bearings, default 0); repeat for '
                              'several defects')
-    parser.add_argument('--sample-rate-hz', type=float, default=10240.0,
-                        help='output sample rate (Hz, default 10240)')
-    parser.add_argument('--sensor', choices=('inner', 'outer'), default='inner',
+    parser.add_argument('--sample-rate-hz', type=float, default=float(D.SAMPLE_RATE_HZ),
+                        help=f'output sample rate (Hz, default {D.SAMPLE_RATE_HZ})')
+    parser.add_argument('--sensor', choices=D.SENSOR_BODIES, default=D.SENSOR,
                         help='body whose acceleration is /vibration (default inner ring)')
-    parser.add_argument('--fidelity', choices=('full', 'reduced'), default='full',
+    parser.add_argument('--fidelity', choices=D.FIDELITIES, default=D.FIDELITIES[0],
                         help='model fidelity (default full, the multi-body model; reduced: '
                              'quasi-static elements, see README "Fidelity levels")')
     parser.add_argument('--no-anti-alias', action='store_true',
                         help='publish the acceleration sampled at the output instants instead '
                              'of low-pass filtered from every step (README "Bags")')
-    parser.add_argument('--block', type=int, default=1024,
-                        help='samples per compiled call (default 1024)')
+    parser.add_argument('--block', type=int, default=D.BLOCK,
+                        help=f'samples per compiled call (default {D.BLOCK})')
     parser.add_argument('--out', required=True, help='bag directory to create')
     parser.add_argument('--quiet', action='store_true', help='no progress bar')
 
 
-def parse_damage(text: str) -> Defect:
-    """
-    Parse ``SITE:width=RAD,depth=M[,position=RAD][,kind=spall|debris][,row=R]``.
-
-    ``row``: the bearing row whose raceway holds a race defect (default 0; multi-row
-    bearings). Ball k of a multi-row bearing is ``ball<k>`` with k counted over all rows,
-    row-major.
-    """
-    from ..model.build import Defect  # numpy/scipy: imported when used
-    site, sep, rest = text.partition(':')
-    site = site.strip()
-    if site not in ('outer', 'inner') and not (site.startswith('ball') and site[4:].isdigit()):
-        raise ModelError(f'--damage {text!r}: site {site!r} is not outer, inner or ball<k>.')
-    if not sep or not rest:
-        raise ModelError(f'--damage {text!r}: expected SITE:width=RAD,depth=M[,position=RAD].')
-    values: dict[str, str] = {}
-    for item in rest.split(','):
-        key, eq, value = item.partition('=')
-        if not eq:
-            raise ModelError(f'--damage {text!r}: item {item!r} is not key=value.')
-        values[key.strip()] = value.strip()
-    allowed = {'width', 'depth', 'position', 'kind', 'row'}
-    unknown = sorted(set(values) - allowed)
-    if unknown:
-        raise ModelError(f'--damage {text!r}: unknown key {unknown[0]!r} (allowed: '
-                         f'{", ".join(sorted(allowed))}).')
-    for key in ('width', 'depth'):
-        if key not in values:
-            raise ModelError(f'--damage {text!r}: missing {key}=.')
-    nums = {}
-    for key in ('width', 'depth', 'position'):
-        if key in values:
-            try:
-                nums[key] = float(values[key])
-            except ValueError:
-                raise ModelError(f'--damage {text!r}: {key}={values[key]!r} is not a '
-                                 'number.') from None
-            if not math.isfinite(nums[key]):
-                raise ModelError(f'--damage {text!r}: {key}={values[key]!r} is not finite.')
-    if nums['depth'] <= 0.0:
-        raise ModelError(f'--damage {text!r}: depth={nums["depth"]!r} m must be positive (use '
-                         'kind=debris for raised material).')
-    kind = values.get('kind', 'spall')
-    if kind not in ('spall', 'debris'):
-        raise ModelError(f'--damage {text!r}: kind={kind!r} must be spall or debris.')
-    depth = nums['depth'] if kind == 'spall' else -nums['depth']
-    race_row = 0
-    if 'row' in values:
-        if not values['row'].isdigit():
-            raise ModelError(f'--damage {text!r}: row={values["row"]!r} is not a row number '
-                             '0, 1, ...')
-        if site not in ('outer', 'inner'):
-            raise ModelError(f'--damage {text!r}: row= is for race defects (outer, inner); '
-                             'a ball defect names its ball, counted over all rows.')
-        race_row = int(values['row'])
-    return Defect(site=site, width=nums['width'], depth=depth,
-                  position=nums.get('position', -0.5 * math.pi), race_row=race_row)
+def parse_damage(texts: list[str], z: int, rows: int) -> tuple[Defect, ...]:
+    """Return the defects of the ``--damage`` flags, checked against the bearing."""
+    from ..model.defect import Defect
+    defects = []
+    for text in texts:
+        try:
+            defect = Defect.parse(text)
+            defect.row(z, rows)
+        except ModelError as exc:
+            raise ModelError(f'--damage: {exc}') from None
+        defects.append(defect)
+    return tuple(defects)
 
 
 def _read_csv(path: str, width: int, option: str) -> tuple[list, list]:
@@ -157,13 +112,13 @@ def _check_number(name: str, value: float, allow_zero: bool = True) -> None:
 
 
 def run_config(args: argparse.Namespace) -> RunConfig:
-    """Build the RunConfig of the command line."""
-    from ..sim.simulator import DEFAULT_LOAD, Profile, RunConfig, constant, default_load
+    """Build the RunConfig of the command line (``args.spec``: the loaded bearing spec)."""
+    from ..sim.simulator import Profile, RunConfig, constant
     _check_number('--duration', args.duration, allow_zero=False)
     _check_number('--speed-rpm', args.speed_rpm)
     _check_number('--sample-rate-hz', args.sample_rate_hz, allow_zero=False)
-    radial, axial = default_load(args.spec) if getattr(args, 'spec', None) is not None else (
-        DEFAULT_LOAD, 0.0)
+    spec = args.spec
+    radial, axial = D.default_load(spec)
     if args.radial_load is None:
         args.radial_load = radial
     if args.axial_load is None:
@@ -173,27 +128,18 @@ def run_config(args: argparse.Namespace) -> RunConfig:
             raise ModelError(f'{name}={value!r} is not a finite number.')
     if args.speed_profile:
         t, v = _read_csv(args.speed_profile, 1, '--speed-profile')
-        speed = Profile(tuple(t), tuple((row[0] * RPM,) for row in v))
+        speed = Profile(tuple(t), tuple((row[0] * D.RPM,) for row in v))
     else:
-        speed = constant(args.speed_rpm * RPM)
+        speed = constant(args.speed_rpm * D.RPM)
     if args.load_profile:
         t, v = _read_csv(args.load_profile, 6, '--load-profile')
         load = Profile(tuple(t), tuple(v))
     else:
         load = constant([0.0, -args.radial_load, args.axial_load, 0.0, 0.0, 0.0], 6)
-    defects = tuple(parse_damage(d) for d in args.damage)
-    z = getattr(args, 'z', None)
-    rows = getattr(args, 'rows', 1)
-    for text, dfc in zip(args.damage, defects):
-        if z is None:
-            break
-        try:
-            dfc.row(z, rows)
-        except ModelError as exc:
-            raise ModelError(f'--damage {text!r}: {exc}') from None
-    return RunConfig(speed=speed, load=load, sample_rate=args.sample_rate_hz, defects=defects,
-                     sensor=args.sensor, fidelity=getattr(args, 'fidelity', 'full'),
-                     anti_alias=not getattr(args, 'no_anti_alias', False))
+    return RunConfig(speed=speed, load=load, sample_rate=args.sample_rate_hz,
+                     defects=parse_damage(args.damage, spec.n_elements, spec.rows),
+                     sensor=args.sensor, fidelity=args.fidelity,
+                     anti_alias=not args.no_anti_alias)
 
 
 class Progress:
@@ -226,19 +172,15 @@ class Progress:
 def run(args: argparse.Namespace) -> int:
     """Run ``reb simulate``."""
     from ..io import BagWriter
+    from ..sim.loop import run_into
     from ..sim.simulator import Simulator
     from ..spec import dump_spec, load_spec
 
-    spec = load_spec(args.bearing)
-    args.z = spec.n_elements
-    args.rows = spec.rows
-    args.configuration = spec.configuration
-    args.spec = spec
+    args.spec = spec = load_spec(args.bearing)
     config = run_config(args)
     out = Path(args.out)
     sim = Simulator(spec, config)
     n_total = int(round(args.duration * config.sample_rate))
-    block = max(1, int(args.block))
     metadata = {
         'reb.spec': dump_spec(spec),
         'reb.command_line': shlex.join(['reb', 'simulate', *sys.argv[2:]])
@@ -253,21 +195,16 @@ def run(args: argparse.Namespace) -> int:
     progress = Progress(args.duration, not args.quiet)
     wall0 = time.monotonic()
     done = 0
+
+    def on_block(samples: int) -> None:
+        nonlocal done
+        done = samples
+        progress.update(samples / config.sample_rate)
+
     with BagWriter(out, metadata=metadata, z=spec.n_elements,
                    n_race=sim.model.n_race, rows=spec.rows) as writer:
         try:
-            while done < n_total:
-                n = min(block, n_total - done)
-                try:
-                    data = sim.advance(n)
-                except RebError as exc:
-                    part = getattr(exc, 'partial_block', None)
-                    if part is not None and part.n:
-                        writer.write_block(part)
-                    raise
-                writer.write_block(data)
-                done += n
-                progress.update(done / config.sample_rate)
+            run_into(sim, writer, n_total, block=args.block, on_block=on_block)
         finally:
             progress.finish()
     wall = time.monotonic() - wall0

@@ -8,7 +8,6 @@ numpy arrays and scalars); the kernels read scalars through the named offsets of
 
 from __future__ import annotations
 
-from dataclasses import dataclass
 import math
 from typing import NamedTuple, Sequence
 
@@ -18,61 +17,10 @@ from ..errors import ModelError
 from ..kernels import layout as L
 from ..spec.schema import BearingSpec
 from . import hertz
+from .defect import Defect
 from .roller import RollerGeometry, axially_located, roller_geometry
 
 G_ACC = 9.80665
-
-
-@dataclass(frozen=True)
-class Defect:
-    """
-    A local defect (paper eq. 10).
-
-    site: ``outer``, ``inner`` or ``ball<k>``; width: angular width psi (rad), on a race
-    measured about the bearing axis, on a ball about its centre; depth: h (m), > 0 a spall,
-    < 0 debris; position: centre angle (rad), on a race in the ring frame from the +x axis,
-    on a ball the azimuth in the ball frame's x-y plane (the ball frame is aligned with the
-    bearing frame at t = 0); race_row: the bearing row whose raceway holds a race defect (0 for
-    a single-row bearing; a spall lies on one row's groove of a one-piece ring).
-    """
-
-    site: str
-    width: float
-    depth: float
-    position: float = -0.5 * math.pi
-    race_row: int = 0
-
-    def row(self, z: int, rows: int = 1) -> list[float]:
-        """Return the defect-table row for the kernels (z: elements of all ``rows``)."""
-        if self.site in ('outer', 'inner'):
-            if not 0 <= self.race_row < rows:
-                raise ModelError(f'Defect {self.site} race_row={self.race_row!r} must name one '
-                                 f'of the bearing rows 0..{rows - 1}.')
-        elif self.race_row != 0:
-            raise ModelError(f'Defect {self.site} race_row={self.race_row!r}: a ball defect '
-                             f'has no race row (the ball index names its row).')
-        if self.site == 'outer':
-            site, ball = L.SITE_OUTER, self.race_row
-        elif self.site == 'inner':
-            site, ball = L.SITE_INNER, self.race_row
-        elif self.site.startswith('ball') and self.site[4:].isdigit():
-            site, ball = L.SITE_BALL, int(self.site[4:])
-            if ball >= z:
-                raise ModelError(f'Defect site {self.site!r} names ball {ball}, but the bearing '
-                                 f'has balls 0..{z - 1} only.')
-        else:
-            raise ModelError(f'Defect site {self.site!r} is not one of outer, inner, '
-                             'ball<k>.')
-        for key, value in (('width', self.width), ('depth', self.depth),
-                           ('position', self.position)):
-            if not math.isfinite(value):
-                raise ModelError(f'Defect {self.site} {key}={value!r} is not a finite number.')
-        if not 0.0 < self.width < math.pi:
-            raise ModelError(f'Defect {self.site} width={self.width!r} rad must be in (0, pi).')
-        if self.depth == 0.0:
-            raise ModelError(f'Defect {self.site} depth=0 m has no effect; give h > 0 for a '
-                             'spall or h < 0 for debris.')
-        return [site, ball, self.position, 0.5 * self.width, self.depth]
 
 
 class Model(NamedTuple):

@@ -42,6 +42,7 @@ from sensor_msgs.msg import Imu
 from std_msgs.msg import Float64, Float64MultiArray
 
 from .. import __version__
+from ..defaults import default_load
 from ..errors import BagError, ModelError, RebError
 from ..io.encoder import TOPIC_TYPES
 from ..sim.realtime import RealtimeRunner, slice_block
@@ -225,13 +226,13 @@ class BearingNode(Node):
 
     # ------------------------------------------------------------------ simulator
     def _build_simulator(self) -> None:
-        from ..cli.simulate import parse_damage
+        from ..model.defect import Defect
         from ..sim import simulator as simmod
         from ..spec import load_spec
 
         s = self.settings
         self.spec = load_spec(s.bearing)
-        radial, axial = simmod.default_load(self.spec)
+        radial, axial = default_load(self.spec)
         if (radial, axial) != (s.radial_load, s.axial_load) and not (
                 {'radial_load', 'axial_load'} & self._overridden):
             # The default load this bearing can carry, as in `reb simulate` (a thrust bearing
@@ -246,11 +247,11 @@ class BearingNode(Node):
         z = self.spec.n_elements
         defects = []
         for text in s.damage:
-            defect = parse_damage(text)
             try:
+                defect = Defect.parse(text)
                 defect.row(z, self.spec.rows)
             except ModelError as exc:
-                raise P.ParameterError(f'damage {text!r}: {exc}') from None
+                raise P.ParameterError(f'damage: {exc}') from None
             defects.append(defect)
         config = simmod.RunConfig(
             speed=simmod.constant(s.shaft_speed),

@@ -18,13 +18,10 @@ from typing import Any, Iterable, Mapping, Optional
 
 from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
 
+from .. import defaults as D
 from ..errors import ModelError, RebError
 
-RPM = math.pi / 30.0
-
-FIDELITIES = ('auto', 'full', 'reduced')
 CLOCK_MODES = ('realtime', 'sim')
-SENSOR_BODIES = ('inner', 'outer')
 
 
 class ParameterError(RebError):
@@ -89,23 +86,23 @@ PARAMETERS: tuple[ParamSpec, ...] = (
               'default) is a healthy bearing.', read_only=True),
     ParamSpec('sensor_body', 'inner',
               'Body whose acceleration is published on vibration: inner or outer ring.',
-              read_only=True, choices=SENSOR_BODIES),
-    ParamSpec('sample_rate_hz', 10240,
+              read_only=True, choices=D.SENSOR_BODIES),
+    ParamSpec('sample_rate_hz', D.SAMPLE_RATE_HZ,
               'Output sample rate (Hz, whole number): one vibration message per sample.',
               read_only=True, low=100, high=100000),
     ParamSpec('fidelity', 'auto',
               'Model fidelity: full, reduced, or auto (the most faithful one that keeps real '
               'time on this machine, measured at start-up).', read_only=True,
-              choices=FIDELITIES),
+              choices=D.NODE_FIDELITIES),
     ParamSpec('kinematics_rate_hz', 512.0,
               'Target rate of cage_speed, shaft_speed, ring_pose and contact_loads (Hz); the '
               'actual rate is sample_rate_hz divided by a whole number.', read_only=True,
               low=1.0, high=1000.0),
-    ParamSpec('shaft_speed', 200 * RPM,
+    ParamSpec('shaft_speed', D.SPEED_RPM * D.RPM,
               'Inner-ring speed (rad/s): the initial value, and setting it at run time '
               'commands a ramp at max_shaft_acceleration like cmd/shaft_speed.',
               low=0.0, high=1.0e4),
-    ParamSpec('radial_load', 1600.0,
+    ParamSpec('radial_load', D.LOAD,
               'Radial force on the inner ring along -y (N): initial value; setting it at run '
               'time commands a load step like cmd/load.', low=-1.0e6, high=1.0e6),
     ParamSpec('axial_load', 0.0,
@@ -233,11 +230,11 @@ def check(name: str, value: Any, values: Mapping[str, Any]) -> Optional[str]:
 def _check_damage(text: str) -> Optional[str]:
     if not text.strip():
         return None
-    from ..cli.simulate import parse_damage
+    from ..model.defect import Defect
     try:
-        parse_damage(text)
+        Defect.parse(text)
     except ModelError as exc:
-        return 'damage: ' + str(exc).replace('--damage ', '', 1)
+        return f'damage: {exc}'
     return None
 
 

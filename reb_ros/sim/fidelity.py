@@ -13,7 +13,8 @@ import time
 
 from ..errors import ModelError
 from ..spec.schema import BearingSpec
-from .simulator import FIDELITIES, RunConfig, Simulator, reduced_unsupported
+from ..defaults import FIDELITIES
+from .simulator import RunConfig, Simulator, reduced_unsupported
 
 
 def measure_rtf(spec: BearingSpec, config: RunConfig, fidelity: str,

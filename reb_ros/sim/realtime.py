@@ -21,6 +21,7 @@ import numpy as np
 
 from ..errors import ModelError, RebError
 from ..samples import SampleBlock
+from .loop import advance_block
 from .simulator import Simulator
 
 
@@ -218,16 +219,14 @@ class RealtimeRunner:
                 if self._stop:
                     return
             self._apply_commands()
-            try:
-                blk = self.sim.advance(self.block)
-            except RebError as exc:
-                part = getattr(exc, 'partial_block', None)
+            blk, error = advance_block(self.sim, self.block)
+            if error is not None:
                 with self._cond:
-                    if part is not None and part.n:
-                        self._buf.append(part)
-                        self._buffered += part.n
-                        self._produced_t = part.t0 + part.n * dt
-                    self._error = exc
+                    if blk is not None:
+                        self._buf.append(blk)
+                        self._buffered += blk.n
+                        self._produced_t = blk.t0 + blk.n * dt
+                    self._error = error
                 return
             with self._cond:
                 self._buf.append(blk)

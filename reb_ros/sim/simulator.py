@@ -14,6 +14,7 @@ from typing import Sequence
 
 import numpy as np
 
+from ..defaults import FIDELITIES, LOAD, RPM, SAMPLE_RATE_HZ, SPEED_RPM
 from ..errors import IntegrationError, ModelError
 from ..kernels import layout as L
 from ..kernels.imex import advance_imex
@@ -48,29 +49,6 @@ from ..model.initial import initial_state
 from ..samples import SampleBlock
 from ..spec.schema import BearingSpec
 from .antialias import DecimatingFilter
-
-FIDELITIES = ('full', 'reduced')
-
-#: Default force magnitude of the command-line tools and the node (N).
-DEFAULT_LOAD = 1600.0
-
-
-def default_load(spec: BearingSpec) -> tuple[float, float]:
-    """
-    Return the default (radial, axial) force (N) on the inner ring for this bearing.
-
-    Radial bearings take DEFAULT_LOAD radially; a thrust bearing takes it along the axis (a
-    radial force would pull its washers apart); a single-row angular-contact ball bearing
-    takes it both radially and axially (a pure radial load pushes the free inner ring off
-    its contact angle: the rings come apart). A tapered roller bearing's inner ring is held
-    axially (the shaft's other bearing), so radial alone is right for it.
-    """
-    if spec.configuration == 'thrust':
-        return 0.0, DEFAULT_LOAD
-    if spec.configuration == 'angular_contact' and spec.rolling_element.kind == 'ball':
-        return DEFAULT_LOAD, DEFAULT_LOAD
-    return DEFAULT_LOAD, 0.0
-
 
 def reduced_unsupported(spec: BearingSpec) -> str:
     """
@@ -163,9 +141,9 @@ class RunConfig:
     Nyquist frequency fold into the band).
     """
 
-    speed: Profile = field(default_factory=lambda: constant(200 * math.pi / 30))
-    load: Profile = field(default_factory=lambda: constant([0, -1600.0, 0, 0, 0, 0], 6))
-    sample_rate: float = 10240.0
+    speed: Profile = field(default_factory=lambda: constant(SPEED_RPM * RPM))
+    load: Profile = field(default_factory=lambda: constant([0, -LOAD, 0, 0, 0, 0], 6))
+    sample_rate: float = float(SAMPLE_RATE_HZ)
     defects: tuple = ()
     sensor: str = 'inner'
     frictionless: bool = False

@@ -60,8 +60,9 @@ def counters(sim) -> dict[str, int]:
 
 def run(name: str, method: str) -> dict[str, np.ndarray]:
     """Run one golden case and return its arrays by name."""
-    from reb_ros.model.build import Defect
-    from reb_ros.sim.simulator import RunConfig, Simulator, constant, default_load
+    from reb_ros.defaults import default_load
+    from reb_ros.model.defect import Defect
+    from reb_ros.sim.simulator import RunConfig, Simulator, constant
     from reb_ros.spec import load_spec
 
     spec = load_spec(name)

@@ -1,0 +1,53 @@
+"""
+The one home of the operating defaults and unit factors that the tools, the sweep and the node
+share.
+
+The defaults are the paper's first case study (Leturiondo, Salgado, Galar, section 4.1: the
+ER16K at 200 rpm under 1600 N) sampled at 10240 Hz. Physics defaults live in the bearing spec
+(:mod:`reb_ros.spec.schema`), not here.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:
+    from .spec.schema import BearingSpec
+
+#: rad/s per rpm: the only conversion of speeds at the edges (``speed_rpm * RPM``).
+RPM = math.pi / 30.0
+
+#: Inner-ring speed (rpm).
+SPEED_RPM = 200.0
+#: Force magnitude on the inner ring (N).
+LOAD = 1600.0
+#: Output sample rate (Hz, a whole number: the node declares it as an integer parameter).
+SAMPLE_RATE_HZ = 10240
+#: Samples per compiled call of the offline run loop.
+BLOCK = 1024
+#: Body whose acceleration is published.
+SENSOR = 'inner'
+SENSOR_BODIES = ('inner', 'outer')
+
+#: Model fidelities, most faithful first: the multi-body model and the quasi-static one.
+FIDELITIES = ('full', 'reduced')
+#: The node's choice: ``auto`` takes the most faithful fidelity that keeps real time.
+NODE_FIDELITIES = ('auto', *FIDELITIES)
+
+
+def default_load(spec: BearingSpec) -> tuple[float, float]:
+    """
+    Return the default (radial, axial) force (N) on the inner ring for this bearing.
+
+    Radial bearings take :data:`LOAD` radially; a thrust bearing takes it along the axis (a
+    radial force would pull its washers apart); a single-row angular-contact ball bearing
+    takes it both radially and axially (a pure radial load pushes the free inner ring off
+    its contact angle: the rings come apart). A tapered roller bearing's inner ring is held
+    axially (the shaft's other bearing), so radial alone is right for it.
+    """
+    if spec.configuration == 'thrust':
+        return 0.0, LOAD
+    if spec.configuration == 'angular_contact' and spec.rolling_element.kind == 'ball':
+        return LOAD, LOAD
+    return LOAD, 0.0
