@@ -34,14 +34,14 @@ def windows(sweep_dir: str | os.PathLike, window: float, hop: float | None = Non
     seconds are dropped at the start of every bag (the start transient).
     """
     from .io import read_bag
-    for name, value in (('--window', window), ('--hop', hop), ('--skip', skip)):
+    for name, value in (('window', window), ('hop', hop), ('skip', skip)):
         if value is not None and not (math.isfinite(value) and value >= 0.0):
             raise SweepError(f'{name}={value!r} must be a finite, non-negative number (s).')
     if window <= 0.0:
-        raise SweepError(f'--window={window!r} must be positive (s).')
+        raise SweepError(f'window={window!r} must be positive (s).')
     hop = window if hop is None else hop
     if hop <= 0.0:
-        raise SweepError(f'--hop={hop!r} must be positive (s).')
+        raise SweepError(f'hop={hop!r} must be positive (s).')
     rows = [r for r in read_index(sweep_dir) if r['status'] == 'ok']
     xs: list[np.ndarray] = []
     labels: dict[str, list] = {c: [] for c in (*LABEL_COLUMNS, 't0_s')}
@@ -54,7 +54,7 @@ def windows(sweep_dir: str | os.PathLike, window: float, hop: float | None = Non
         if n_win is None:
             n_win = n
         elif n != n_win:
-            raise SweepError(f'case {row["case_id"]}: --window={window} s is {n} samples at '
+            raise SweepError(f'case {row["case_id"]}: window={window} s is {n} samples at '
                              f'{fs} Hz, other cases have {n_win}: export one sample rate at '
                              'a time.')
         start = int(round(skip * fs))
@@ -87,5 +87,5 @@ def export(sweep_dir: str | os.PathLike, to: str, out: str | os.PathLike, window
             cols[axis] = pa.FixedSizeListArray.from_arrays(flat, n)
         pq.write_table(pa.table(cols), out)
     else:
-        raise SweepError(f'--to={to!r} must be parquet or npz.')
+        raise SweepError(f'to={to!r} must be parquet or npz.')
     return x.shape[0]

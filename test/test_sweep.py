@@ -218,3 +218,13 @@ def test_existing_scheduler_retries_a_killed_worker(tmp_path, monkeypatch, capsy
     assert '4 of 4 cases ok, 0 failed' in capsys.readouterr().out
     rows = pq.read_table(tmp_path / 'o' / 'index.parquet').to_pylist()
     assert {r['label'] for r in rows} == LABELS and {r['status'] for r in rows} == {'ok'}
+
+
+def test_dataset_errors_name_the_argument_library_and_cli(sweep, capsys):
+    from reb_ros.dataset import windows
+    with pytest.raises(SweepError, match=r'^hop=-1\.0 must be a finite') as info:
+        windows(sweep['out'], 0.01, hop=-1.0)
+    assert '--' not in str(info.value)
+    assert main(['dataset', str(sweep['out']), '--to', 'npz', '--window', '0',
+                 '--out', str(sweep['out'] / 'x.npz')]) == 1
+    assert '--window=0.0 must be positive' in capsys.readouterr().err

@@ -23,12 +23,24 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help='output file (default DIR/dataset.parquet or DIR/dataset.npz)')
 
 
+#: The library's names of the arguments that are flags here.
+FLAGS = ('window', 'hop', 'skip', 'to')
+
+
 def run(args: argparse.Namespace) -> int:
     """Run ``reb dataset``."""
     from pathlib import Path
 
     from ..dataset import export
+    from ..sweep import SweepError
     out = args.out or str(Path(args.dir) / f'dataset.{args.to}')
-    n = export(args.dir, args.to, out, args.window, args.hop, args.skip)
+    try:
+        n = export(args.dir, args.to, out, args.window, args.hop, args.skip)
+    except SweepError as exc:
+        text = str(exc)
+        for key in FLAGS:
+            text = text.replace(f'{key}=', f'--{key}=', 1) if text.startswith(f'{key}=') \
+                else text.replace(f': {key}=', f': --{key}=', 1)
+        raise SweepError(text) from None
     print(f'wrote {out} ({n} windows)')
     return 0
