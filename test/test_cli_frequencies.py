@@ -32,7 +32,7 @@ def test_json_has_exactly_the_six_keys_and_er16k_values():
     assert result.stdout.count('\n') == 1
     data = json.loads(result.stdout)
     assert set(data) == KEYS
-    # Paper eqs. 11-13 on the Table 4 raceways, alpha = 0 (NOTES-NUMERICS: 11.97, 18.03 Hz).
+    # Paper eqs. 11-13 on the Table 4 raceways, alpha = 0 (11.97, 18.03 Hz by hand).
     ratio = Fraction('7.94') / ((Fraction('31.38') + Fraction('47.26')) / 2)
     n = Fraction(10, 3)
     assert data['shaft_hz'] == pytest.approx(float(n))

@@ -17,7 +17,7 @@ RPM = math.pi / 30.0
 
 def test_er16k_at_200_rpm_matches_the_hand_calculation():
     """
-    Reference: NOTES-NUMERICS (independent hand calculation) and paper eqs. 11-13.
+    Reference: paper eqs. 11-13, by hand (BPFO 11.97 Hz, BPFI 18.03 Hz, cage 8.357 rad/s).
 
     Computed here with exact fractions from the Table 4 numbers; alpha = 0 (zero clearance).
     """
@@ -38,7 +38,7 @@ def test_er16k_at_200_rpm_matches_the_hand_calculation():
     assert got.bpfi_hz == pytest.approx(float(bpfi), rel=1e-12)
     assert got.bsf_hz == pytest.approx(float(bsf), rel=1e-12)
     assert got.bsf2_hz == pytest.approx(float(2 * bsf), rel=1e-12)
-    # The rounded values of NOTES-NUMERICS.
+    # The rounded values of the hand calculation.
     assert got.bpfo_hz == pytest.approx(11.97, abs=0.005)
     assert got.bpfi_hz == pytest.approx(18.03, abs=0.005)
     assert 2 * math.pi * got.ftf_hz == pytest.approx(8.357, abs=5e-4)
