@@ -103,7 +103,8 @@ def static_deflection(force):
     k_o = hertz.point_contact(2 / d, 2 / d, -2 / orr.raceway_diameter,
                               -1 / orr.groove_radius, e_p).k_n
     k = (1.0 / (k_i ** (-2.0 / 3.0) + k_o ** (-2.0 / 3.0))) ** 1.5     # eq. 2
-    assert k == pytest.approx(1.0e10, rel=0.015)                       # eq. 2 with the exact ellipticity: 1.0e10 N/m^1.5
+    # Eq. 2 with the exact ellipticity (elliptic integrals): 1.0e10 N/m^1.5.
+    assert k == pytest.approx(1.0e10, rel=0.015)
     cos_psi = np.cos(2.0 * math.pi * np.arange(z) / z)
 
     def residual(u):
