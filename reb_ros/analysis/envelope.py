@@ -182,21 +182,8 @@ def band_kurtosis(
     """
     Kurtosis ``K`` of the complex envelope of a record in one band (module docstring).
 
-    Parameters
-    ----------
-    x : array_like (n,)
-        Record.
-    fs : float
-        Sample rate (Hz).
-    band : (f_lo, f_hi)
-        Band edges (Hz).
-    order : int
-        Butterworth order.
-
-    Returns
-    -------
-    float
-        ``K``, 0 for Gaussian noise; NaN if the band holds no power.
+    The arguments are those of :func:`envelope_signal`. Returns ``K``: 0 for Gaussian noise,
+    NaN if the band holds no power.
     """
     x = _as_record(x, min_len=16)
     fs = _check_fs(fs)

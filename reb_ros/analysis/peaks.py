@@ -192,10 +192,8 @@ def find_fault_peaks(
 
     Parameters
     ----------
-    f : ndarray (m,)
-        Uniformly spaced frequencies (Hz) of a finely interpolated amplitude spectrum.
-    E : ndarray (m,)
-        The spectrum.
+    f, E : ndarray (m,)
+        The spectrum, as in :func:`harmonic_frequency_estimate`.
     fault_freqs : dict of str to float
         Named fundamental frequencies (Hz); non-finite or non-positive ones are skipped.
     tol : float

@@ -117,16 +117,7 @@ def assess(h: Health) -> tuple[int, str]:
 
 def values(h: Health) -> list[tuple[str, str]]:
     """
-    Return the key/value pairs of a snapshot, in report order.
-
-    Parameters
-    ----------
-    h : Health
-        The snapshot.
-
-    Returns
-    -------
-    list of (str, str)
+    Return the (key, value) string pairs of the snapshot ``h``, in report order.
     """
     if h.recording:
         state = 'recording'
