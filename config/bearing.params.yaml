@@ -8,7 +8,9 @@
 bearing:
   ros__parameters:
     # --- the simulated bearing (ro) -------------------------------------------------------
-    # Bearing spec: a bundled name (er16k, skf6203, skf6205) or the path of a spec YAML file.
+    # Bearing spec: a bundled name or the path of a spec YAML file. Bundled (config/bearings):
+    # er16k, na4905, nj305, qj205, skf22205e, skf30205, skf3205a, skf51105, skf61912,
+    # skf6203, skf6205, skf7205.
     bearing: er16k
     # Local defects, "SITE:width=RAD,depth=M[,position=RAD][,kind=spall|debris]" each, SITE
     # outer, inner or ball<k> (as reb simulate --damage). Empty: a healthy bearing. Example:
