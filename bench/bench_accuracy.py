@@ -28,7 +28,7 @@ of any kernel source (their hash is part of the job) runs them again.
 (the main table uses the band :func:`reb_ros.analysis.analyze` chooses for the reference by
 kurtosis).
 
-Run (the README's figures; about 27 min on both cores of this machine): ``PYTHONPATH=. python
+Run (the figures of docs/integrators.md; about 27 min on both cores of this machine): ``PYTHONPATH=. python
 bench/bench_accuracy.py --bearings er16k,skf61912 --duration 400 --check-duration 100 --jobs 2
 --keep /tmp/acc --bands 500-1500,1000-2000,2000-3000,3000-4000``; add ``--analyse-only`` to
 compare the kept records again. A quick check: ``--bearings er16k --duration 20

@@ -85,7 +85,7 @@ def test_cage_leads_kinematics_only_with_gravity():
 
     Without gravity no ball is driven ahead of its no-slip orbit: the cage may only lag
     (drag of the pockets and the film); with gravity the weight of the unloaded balls on the
-    inner ring drives them, and the cage, ahead (README, Integrators).
+    inner ring drives them, and the cage, ahead (docs/integrators.md).
     """
     free = cage_ratio(run(duration=1.0, gravity=False))
     heavy = cage_ratio(run(duration=1.0))

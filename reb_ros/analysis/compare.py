@@ -15,7 +15,7 @@ statistics a user of the vibration sees and compares them:
   record's spectrum (finest resolution); amplitudes from the mean of the envelope spectra of
   consecutive segments (``segment`` s each, when the record holds two or more), because the
   amplitude of one line of one chaotic record scatters by tens of per cent between two
-  converged runs (measured, README). Each amplitude comes with the 95 % confidence half-width
+  converged runs (measured: docs/integrators.md). Each amplitude comes with the 95 % confidence half-width
   of its relative difference, from the scatter of the per-segment peak values (the peak of
   the mean spectrum is a linear function of the segments' spectra at its own bin and
   parabolic offset, so its standard error is that of a mean of segment values; segments of

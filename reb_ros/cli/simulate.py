@@ -55,10 +55,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help='body whose acceleration is /vibration (default inner ring)')
     parser.add_argument('--fidelity', choices=D.FIDELITIES, default=D.FIDELITIES[0],
                         help='model fidelity (default full, the multi-body model; reduced: '
-                             'quasi-static elements, see README "Fidelity levels")')
+                             'quasi-static elements, docs/integrators.md)')
     parser.add_argument('--no-anti-alias', action='store_true',
                         help='publish the acceleration sampled at the output instants instead '
-                             'of low-pass filtered from every step (README "Bags")')
+                             'of low-pass filtered from every step (docs/bags.md)')
     parser.add_argument('--block', type=int, default=D.BLOCK,
                         help=f'samples per compiled call (default {D.BLOCK})')
     parser.add_argument('--out', required=True, help='bag directory to create')

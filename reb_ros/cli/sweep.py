@@ -2,8 +2,8 @@
 Run a sweep of simulation cases on Dask: one bag per case and an index of them all.
 
 Example: ``reb sweep sweeps/demo.yaml --out data/demo --workers 4``. The sweep file has
-``defaults``, a ``grid`` (key -> list, the cartesian product) and/or a ``cases`` list; see the
-README, "Sweeps and data sets". A rerun skips finished cases and redoes failed or partial ones.
+``defaults``, a ``grid`` (key -> list, the cartesian product) and/or a ``cases`` list; see
+docs/cli.md, "reb sweep". A rerun skips finished cases and redoes failed or partial ones.
 """
 
 from __future__ import annotations

@@ -78,8 +78,8 @@ class ParamSpec:
 
 PARAMETERS: tuple[ParamSpec, ...] = (
     ParamSpec('bearing', 'er16k',
-              'Bearing spec: a bundled name (er16k, skf6203, skf6205) or the path of a spec '
-              'YAML file.', read_only=True),
+              'Bearing spec: a bundled name (config/bearings/: er16k, nj305, skf61912, ...) or '
+              'the path of a spec YAML file.', read_only=True),
     ParamSpec('damage', [],
               'Local defects, each "SITE:width=RAD,depth=M[,position=RAD][,kind=spall|debris]" '
               'with SITE outer, inner or ball<k> (as reb simulate --damage); empty (the '

@@ -75,7 +75,7 @@ class Ring:
     # Flanges (ribs) that guide roller ends: none | both | plus_z | minus_z (the side of the
     # ring, along the bearing axis). Rollers only. Default: cylindrical and needle: outer both,
     # inner none (NU design); tapered: the inner ring's rib at the rollers' large end (minus_z,
-    # see configuration notes in the README), outer none.
+    # docs/spec.md, Configurations), outer none.
     flanges: Optional[str] = None
     # Axial play of a roller between its flanges (m), split equally between the two sides.
     flange_clearance: float = 50e-6
@@ -105,7 +105,7 @@ class Cage:
     pocket_clearance: float = 0.15e-3  # pocket diameter minus ball diameter (m)
     # c_r of eq. 7 (m). A ring-guided cage needs c_r below the radial pocket play
     # (pocket_clearance / 2), otherwise the balls, not the land, guide it; with c_r = 0.3 mm the
-    # cage hung on the side balls and ran 1 % above its kinematic speed (measured, see README).
+    # cage hung on the side balls and ran 1 % above its kinematic speed (measured on the ER16K).
     radial_clearance: float = 0.05e-3
     axial_clearance: float = 0.5e-3    # c_a of eq. 8 (m)
     radial_stiffness: float = 5.0e6    # k_r of eq. 7 (N/m)
@@ -133,7 +133,7 @@ class Lubricant:
     slip_velocity_floor: float = 0.02
     # The same floor for the imex integrator, which solves the ball traction implicitly: it is
     # no longer set by the step but by the signal, chosen where the statistics stop changing
-    # as it drops (README, Integrators).
+    # as it drops (docs/integrators.md).
     imex_slip_velocity_floor: float = 2.0e-5
     # Rolling speed floor (m/s) used in the film-thickness formula so that h_c > 0 at rest.
     rolling_speed_floor: float = 1.0e-3
@@ -146,7 +146,8 @@ class Lubricant:
     # shape of mineral-oil EHL traction curves (Harris & Kotzalas, Advanced Concepts, ch. 4,
     # traction peaks of 0.05-0.08 at a few per cent slide-to-roll ratio). A curve ten times
     # softer at small slip (slope 0.2 s/m) let unloaded rollers run free and raised the cage
-    # 0.3 % above kinematics (measured, see README). Set your lubricant's four coefficients.
+    # 0.3 % above kinematics (measured on a roller bearing). Set your lubricant's four
+    # coefficients.
     traction_a: float = -0.03
     traction_b: float = 2.0         # s/m
     traction_c: float = 20.0        # s/m
@@ -175,7 +176,7 @@ class Housing:
 
 @dataclass(frozen=True)
 class Solver:
-    """Integrator settings (see README, Integrators)."""
+    """Integrator settings (docs/integrators.md)."""
 
     # auto: imex for ball bearings, rk4 for rollers; rk4: classical Runge-Kutta, every force
     # explicit; imex: leapfrog with the ball traction implicit per ball (kernels/imex.py).
