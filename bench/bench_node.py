@@ -85,7 +85,7 @@ class _Subscriber:
         from rclpy.signals import SignalHandlerOptions
         from sensor_msgs.msg import Imu
 
-        from reb_ros.node.topic_tools import header_stamp_ns
+        from reb_ros.topic_tools import header_stamp_ns
 
         self._stamp = header_stamp_ns
         self.context = rclpy.Context()

@@ -24,3 +24,7 @@ class IntegrationError(RebError):
 
 class BagError(RebError):
     """A bag cannot be written or read."""
+
+
+class TopicError(RebError):
+    """A topic tool cannot do what it was asked (bad type, value, field or timeout)."""

@@ -1,4 +1,7 @@
-"""Keep the import layering: ROS only in node/, bags only in io/, kernels on math/numpy/numba."""
+"""
+Keep the import layering: ROS only in node/ and topic_tools/, bags only in io/, kernels on
+math/numpy/numba; node/ and topic_tools/ do not import each other.
+"""
 
 import ast
 import pathlib
@@ -6,6 +9,9 @@ import pathlib
 import reb_ros
 
 KERNEL_IMPORTS = {'math', 'numpy', 'numba', '__future__'}
+
+#: The only packages that import rclpy and message packages; neither imports the other.
+ROS_PACKAGES = ('reb_ros.node', 'reb_ros.topic_tools')
 
 
 JIT_SETUP_IMPORTS = {'hashlib', 'os', 'pathlib'}
@@ -29,8 +35,12 @@ def violations(source, module, is_package=False):
             continue
         for name in names:
             top = name.split('.')[0]
-            if (top == 'rclpy' or top.endswith('_msgs')) and not _within(module, 'reb_ros.node'):
-                bad.append(f'{module}: {name} (ROS outside reb_ros/node/)')
+            ros_allowed = any(_within(module, p) for p in ROS_PACKAGES)
+            if (top == 'rclpy' or top.endswith('_msgs')) and not ros_allowed:
+                bad.append(f'{module}: {name} (ROS outside reb_ros/node/ and topic_tools/)')
+            for here, there in (ROS_PACKAGES, ROS_PACKAGES[::-1]):
+                if _within(module, here) and _within(name, there):
+                    bad.append(f'{module}: {name} ({here} does not import {there})')
             if top in ('rosbags', 'mcap', 'mcap_ros2') and not _within(module, 'reb_ros.io'):
                 bad.append(f'{module}: {name} (bag library outside reb_ros/io/)')
             # _jit.py configures numba (its cache directory is keyed on a hash of the kernel
@@ -61,6 +71,9 @@ def test_checker_flags_forbidden_imports():
     assert violations('from ..model import layout', 'reb_ros.kernels', is_package=True)
     assert violations('import scipy', 'reb_ros.kernels.hertz')
     assert not violations('import rclpy\nfrom std_msgs.msg import Header', 'reb_ros.node.pub')
+    assert not violations('import rclpy\nfrom .graph import POLL', 'reb_ros.topic_tools.pub')
+    assert violations('from reb_ros.node.qos import RELIABLE', 'reb_ros.topic_tools.pub')
+    assert violations('from ..topic_tools import echo', 'reb_ros.node.bearing_node')
     assert not violations('from rosbags.rosbag2 import Writer', 'reb_ros.io', is_package=True)
     assert not violations('import math\nimport numba as nb\nfrom . import _jit\n'
                           'from .hertz import f\nfrom reb_ros.kernels import rhs',

@@ -1,8 +1,12 @@
 """
 The ``reb`` command: one sub-command (verb) per module of this package.
 
-Each verb module in :data:`VERBS` has a docstring whose first line is the verb's help,
-``add_arguments(parser)`` and ``run(args) -> int``. A verb whose module is absent is skipped.
+Each verb module in :data:`VERBS` has the shape of a ros2cli verb: a docstring whose first
+line is the verb's help (the rest is its description), ``add_arguments(parser)``, which adds
+the verb's arguments to its :class:`argparse.ArgumentParser`, and ``run(args) -> int``, which
+runs it with the parsed :class:`argparse.Namespace` and returns the exit status (0 on
+success); a failure is raised as a :class:`~reb_ros.errors.RebError` and printed by
+:func:`main` as one line. A verb whose module is absent is skipped.
 """
 
 from __future__ import annotations
@@ -15,9 +19,31 @@ from types import ModuleType
 from reb_ros import __version__
 from reb_ros.errors import RebError
 
-__all__ = ['main', 'build_parser', 'VERBS']
+__all__ = ['main', 'build_parser', 'add_commands', 'VERBS']
 
 VERBS = ['simulate', 'frequencies', 'analyze', 'node', 'topic', 'bag', 'sweep', 'dataset']
+
+
+def add_commands(parser: argparse.ArgumentParser, dest: str) -> argparse._SubParsersAction:
+    """
+    Add the sub-commands of a verb that has several (``reb topic list``, ``reb bag info``).
+
+    Parameters
+    ----------
+    parser : argparse.ArgumentParser
+        The verb's parser.
+    dest : str
+        Attribute of the parsed arguments that names the command given.
+
+    Returns
+    -------
+    argparse._SubParsersAction
+        Add each command with its ``add_parser``; one of them is required.
+
+    """
+    commands = parser.add_subparsers(title='commands', dest=dest, metavar='COMMAND')
+    commands.required = True
+    return commands
 
 
 def _verb_module(verb: str) -> ModuleType | None:

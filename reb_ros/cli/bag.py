@@ -15,22 +15,14 @@ from datetime import datetime, timezone
 import json
 
 from ..errors import BagError
+from . import add_commands
 
 _EPOCH_2001_NS = 978_307_200 * 10**9   # stamps after this are wall-clock times, not sim time
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    """
-    Add the sub-commands of ``reb bag``.
-
-    Parameters
-    ----------
-    parser : argparse.ArgumentParser
-        The verb's sub-parser.
-
-    """
-    commands = parser.add_subparsers(title='commands', dest='bag_command', metavar='COMMAND')
-    commands.required = True
+    """Add the commands of ``reb bag`` and their arguments."""
+    commands = add_commands(parser, 'bag_command')
     info = commands.add_parser('info', help='topics, counts, rates, files and run metadata',
                                description='Summarise a bag from its metadata.yaml.')
     info.add_argument('bag', metavar='DIR', help='bag directory')
@@ -94,25 +86,7 @@ def _print_info(summary: object) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    """
-    Run ``reb bag info`` or ``reb bag recover``.
-
-    Parameters
-    ----------
-    args : argparse.Namespace
-        Parsed arguments of :func:`add_arguments`.
-
-    Returns
-    -------
-    int
-        0 on success (``recover``: the bag is readable afterwards).
-
-    Raises
-    ------
-    BagError
-        The bag cannot be read, or is still unreadable after recovery.
-
-    """
+    """Run ``reb bag info`` or ``reb bag recover``; a BagError if the bag stays unreadable."""
     from ..io import check_bag, describe_bag, recover_bag
 
     if args.bag_command == 'info':

@@ -29,15 +29,7 @@ _ROWS = (
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    """
-    Add the arguments of ``reb frequencies``.
-
-    Parameters
-    ----------
-    parser : argparse.ArgumentParser
-        The verb's sub-parser.
-
-    """
+    """Add the arguments of ``reb frequencies``."""
     parser.add_argument('bearing', metavar='BEARING',
                         help='bundled bearing name (e.g. er16k) or path of a YAML spec')
     parser.add_argument('--speed-rpm', type=float, required=True, metavar='N',
@@ -49,27 +41,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    """
-    Print the fault frequencies.
-
-    Parameters
-    ----------
-    args : argparse.Namespace
-        Parsed arguments of :func:`add_arguments`.
-
-    Returns
-    -------
-    int
-        0 on success.
-
-    Raises
-    ------
-    ModelError
-        The speed or the contact angle is out of range.
-    SpecError
-        The bearing spec cannot be loaded.
-
-    """
+    """Run ``reb frequencies``; a ModelError for a speed or angle out of range."""
     speed_rpm = args.speed_rpm
     if not (math.isfinite(speed_rpm) and speed_rpm >= 0.0):
         msg = f'--speed-rpm {speed_rpm!r} must be a finite, non-negative speed in rpm.'

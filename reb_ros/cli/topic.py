@@ -21,6 +21,8 @@ from __future__ import annotations
 
 import argparse
 
+from reb_ros.cli import add_commands
+
 __all__ = ['add_arguments', 'run']
 
 
@@ -39,17 +41,8 @@ def _positive_int(text: str) -> int:
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    """
-    Add the sub-commands of ``reb topic``.
-
-    Parameters
-    ----------
-    parser : argparse.ArgumentParser
-        The verb's sub-parser.
-
-    """
-    sub = parser.add_subparsers(title='commands', dest='topic_command', metavar='COMMAND')
-    sub.required = True
+    """Add the commands of ``reb topic`` and their arguments."""
+    sub = add_commands(parser, 'topic_command')
 
     p = sub.add_parser('list', help='list the topics of the graph')
     p.add_argument('-t', '--show-types', action='store_true', help="show each topic's type")
@@ -99,40 +92,22 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    """
-    Run one topic sub-command.
-
-    Parameters
-    ----------
-    args : argparse.Namespace
-        Parsed arguments of :func:`add_arguments`.
-
-    Returns
-    -------
-    int
-        0 on success.
-
-    Raises
-    ------
-    reb_ros.node.topic_tools.TopicError
-        A bad type, value or field, or a timeout.
-
-    """
+    """Run ``reb topic COMMAND``; a bad type, value or field or a timeout is a TopicError."""
     # rclpy is imported only here: the other verbs stay fast and ROS-free.
-    from reb_ros.node import topic_tools as tools
+    from reb_ros import topic_tools as tools
 
     command = args.topic_command
     if command == 'list':
         for name, types in tools.list_topics(spin_time=args.spin_time,
                                              include_hidden=args.include_hidden):
             print(f'{name} [{", ".join(types)}]' if args.show_types else name, flush=True)
-        return 0
-    if command == 'echo':
-        return tools.echo(args.topic, msg_type=args.msg_type, once=args.once, count=args.count,
-                          field=args.field, timeout=args.timeout)
-    if command == 'hz':
-        return tools.hz(args.topic, window=args.window, duration=args.duration,
-                        timeout=args.timeout)
-    times = 1 if args.once else args.times
-    return tools.pub(args.topic, args.msg_type, args.values, rate=args.rate, times=times,
-                     wait=args.wait, best_effort=args.best_effort, quiet=args.quiet)
+    elif command == 'echo':
+        tools.echo(args.topic, msg_type=args.msg_type, once=args.once, count=args.count,
+                   field=args.field, timeout=args.timeout)
+    elif command == 'hz':
+        tools.hz(args.topic, window=args.window, duration=args.duration, timeout=args.timeout)
+    else:
+        tools.pub(args.topic, args.msg_type, args.values, rate=args.rate,
+                  times=1 if args.once else args.times, wait=args.wait,
+                  best_effort=args.best_effort, quiet=args.quiet)
+    return 0

@@ -35,8 +35,8 @@ from rclpy.serialization import deserialize_message  # noqa: E402
 from sensor_msgs.msg import Imu  # noqa: E402
 from std_msgs.msg import Float64  # noqa: E402
 
-from reb_ros.node.topic_tools import header_stamp_ns  # noqa: E402
 from reb_ros.spec import fault_frequencies, load_spec  # noqa: E402
+from reb_ros.topic_tools import header_stamp_ns  # noqa: E402
 
 RATE = 10240            # the node's default sample rate (Hz)
 NS = 10**9

@@ -21,7 +21,9 @@ from rclpy.serialization import serialize_message  # noqa: E402
 from sensor_msgs.msg import Imu  # noqa: E402
 from std_msgs.msg import Float64  # noqa: E402
 
-from reb_ros.node import topic_tools as tools  # noqa: E402
+from reb_ros import topic_tools as tools  # noqa: E402
+from reb_ros.topic_tools.fields import check_field  # noqa: E402
+from reb_ros.topic_tools.hz import drain_backlog  # noqa: E402
 
 
 def _rates(text: str, key: str) -> list[float]:
@@ -91,11 +93,11 @@ def test_message_class_names():
 
 
 def test_field_paths_are_checked_against_the_definition():
-    tools._check_field(Imu, 'linear_acceleration.y')
-    tools._check_field(Imu, 'header.stamp.sec')
+    check_field(Imu, 'linear_acceleration.y')
+    check_field(Imu, 'header.stamp.sec')
     for bad in ('linear_acceleration.q', 'header[0]', 'orientation_covariance.x', 'a..b'):
         with pytest.raises(tools.TopicError):
-            tools._check_field(Imu, bad)
+            check_field(Imu, bad)
 
 
 def test_header_stamp_read_from_raw_cdr():
@@ -117,7 +119,7 @@ def test_hz_measures_after_the_start_up_backlog():
                 backlog[0] -= 1
                 stats.add(0, None)
 
-    tools._drain_backlog(Executor(), stats)
+    drain_backlog(Executor(), stats)
     assert stats.total == 16 and backlog[0] == 0
     # A topic that never pauses: the drain gives up after its limit instead of hanging.
     endless = tools.HzStats(10)
@@ -126,7 +128,7 @@ def test_hz_measures_after_the_start_up_backlog():
         def spin_once(self, timeout_sec: float) -> None:
             endless.add(0, None)
 
-    tools._drain_backlog(Busy(), endless, limit_s=0.05)
+    drain_backlog(Busy(), endless, limit_s=0.05)
     assert endless.total > 0
     endless.reset()
     assert endless.total == 0 and math.isnan(endless.receipt_rate())
