@@ -20,8 +20,7 @@ import time
 from reb_ros.analysis import Record, analyze
 from reb_ros.model.build import Defect
 from reb_ros.sim.simulator import RunConfig, Simulator, constant, default_load
-from reb_ros.spec import fault_frequencies, load_spec
-from reb_ros.spec.load import bundled_names
+from reb_ros.spec import bundled_names, fault_frequencies, load_spec
 
 SPEED = 1000.0 * math.pi / 30.0
 

@@ -20,8 +20,7 @@ from scipy.optimize import brentq
 from reb_ros.cli import main
 from reb_ros.io import read_bag
 from reb_ros.model import hertz
-from reb_ros.spec import fault_frequencies, load_spec
-from reb_ros.spec.load import load_spec_text
+from reb_ros.spec import fault_frequencies, load_spec, load_spec_text
 
 ROOT = Path(__file__).resolve().parents[1]
 FS = 10240.0

@@ -47,7 +47,7 @@ def free_spec():
 
 def test_loader_accepts_a_zero_housing_stiffness(tmp_path):
     """A 6x6 zero matrix is symmetric positive semi-definite: the YAML loader takes it."""
-    from reb_ros.spec.load import dump_spec, load_spec_text
+    from reb_ros.spec import dump_spec, load_spec_text
     text = dump_spec(free_spec())
     spec = load_spec_text(text, origin=str(tmp_path / 'free.yaml'))
     assert spec.housing.kind == 'flexible'

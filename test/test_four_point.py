@@ -21,8 +21,7 @@ from reb_ros.errors import ModelError, SpecError
 from reb_ros.kernels import layout as L
 from reb_ros.model.build import build
 from reb_ros.sim.simulator import Profile, RunConfig, Simulator, constant
-from reb_ros.spec import fault_frequencies, load_spec, load_spec_text
-from reb_ros.spec.load import spec_to_dict
+from reb_ros.spec import fault_frequencies, load_spec, load_spec_text, spec_to_dict
 
 IA, IB, OA, OB = range(4)
 FR = 1600.0                           # radial load (N)

@@ -21,8 +21,7 @@ from reb_ros.cli import main
 from reb_ros.errors import IntegrationError
 from reb_ros.io import read_bag
 from reb_ros.sim.simulator import RunConfig, Simulator, constant
-from reb_ros.spec import load_spec
-from reb_ros.spec.load import load_spec_text
+from reb_ros.spec import load_spec, load_spec_text
 
 ROOT = Path(__file__).resolve().parents[1]
 FS = 10240.0

@@ -26,8 +26,7 @@ from reb_ros.kernels.roller import R_TA, traction_eq6
 from reb_ros.kernels.stepper import evaluate
 from reb_ros.model.build import build
 from reb_ros.model.initial import initial_state
-from reb_ros.spec import fault_frequencies, load_spec
-from reb_ros.spec.load import load_spec_text, spec_to_dict
+from reb_ros.spec import fault_frequencies, load_spec, load_spec_text, spec_to_dict
 
 REPO = Path(__file__).resolve().parents[1]
 

@@ -1,4 +1,4 @@
-"""Loading, validation and dumping of bearing specs (reb_ros.spec.load)."""
+"""Loading, validation and dumping of bearing specs (reb_ros.spec: read, build, validate, load)."""
 
 import copy
 import dataclasses
@@ -8,8 +8,7 @@ import pytest
 import yaml
 
 from reb_ros.errors import SpecError
-from reb_ros.spec import dump_spec, load_spec, load_spec_text, spec_to_dict
-from reb_ros.spec.load import bundled_names
+from reb_ros.spec import bundled_names, dump_spec, load_spec, load_spec_text, spec_to_dict
 from reb_ros.spec.schema import BearingSpec, Cage, Lubricant, Solver
 
 # The paper's Table 4 (ER16K) and section 4 (steel), written out here independently of the

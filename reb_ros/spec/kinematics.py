@@ -12,8 +12,7 @@ from dataclasses import asdict, dataclass
 import math
 
 from reb_ros.errors import ModelError
-from reb_ros.spec.load import CLEARANCE_TOL
-from reb_ros.spec.schema import BearingSpec
+from reb_ros.spec.schema import CLEARANCE_TOL, BearingSpec
 
 __all__ = ['FaultFrequencies', 'fault_frequencies', 'free_contact_angle',
            'row_fault_frequencies']

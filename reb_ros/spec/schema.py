@@ -1,5 +1,5 @@
 """
-Bearing specification: frozen dataclasses, SI units, validated by :mod:`reb_ros.spec.load`.
+Bearing specification: frozen dataclasses, SI units, validated by :mod:`reb_ros.spec.validate`.
 
 Glossary (used throughout the package)
 --------------------------------------
@@ -22,6 +22,10 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 import math
 from typing import Optional
+
+# Clearances are compared with a tolerance far below any physical clearance (micrometres) so
+# that a zero-clearance spec written in decimal (ER16K: about 7e-18 m) counts as zero.
+CLEARANCE_TOL = 1e-12
 
 
 @dataclass(frozen=True)

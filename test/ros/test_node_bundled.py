@@ -16,7 +16,7 @@ import numpy as np
 import pytest
 
 from reb_ros.io.reader import read_bag
-from reb_ros.spec.load import bundled_names, load_spec
+from reb_ros.spec import bundled_names, load_spec
 
 pytestmark = pytest.mark.ros
 
