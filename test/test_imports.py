@@ -1,6 +1,8 @@
 """
-Keep the import layering: ROS only in node/ and topic_tools/, bags only in io/, kernels on
-math/numpy/numba; node/ and topic_tools/ do not import each other.
+Keep the import layering of reb_ros.
+
+ROS only in node/ and topic_tools/ (which do not import each other), bags only in io/, kernels
+on math/numpy/numba.
 """
 
 import ast
