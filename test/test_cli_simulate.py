@@ -73,7 +73,8 @@ def test_topics_and_kinematics(bag):
     # Imposed speed: 200 rpm exactly.
     assert np.allclose(bag.shaft_speed, SHAFT, rtol=1e-9)
     assert SHAFT == pytest.approx(20.944, abs=1e-3)
-    # The cage starts at and stays near its no-slip speed (8.357 rad/s, NOTES-NUMERICS).
+    # The cage starts at and stays near its no-slip speed (1 - D_w / d_pitch) omega / 2 =
+    # 8.357 rad/s.
     assert np.mean(bag.cage_speed) == pytest.approx(8.357, rel=0.03)
     z = load_spec('er16k').rolling_element.count
     assert bag.load_inner.shape[1] == z and bag.load_outer.shape[1] == z
@@ -101,7 +102,7 @@ def static_deflection(force):
     k_o = hertz.point_contact(2 / d, 2 / d, -2 / orr.raceway_diameter,
                               -1 / orr.groove_radius, e_p).k_n
     k = (1.0 / (k_i ** (-2.0 / 3.0) + k_o ** (-2.0 / 3.0))) ** 1.5     # eq. 2
-    assert k == pytest.approx(1.0e10, rel=0.015)                       # NOTES-NUMERICS
+    assert k == pytest.approx(1.0e10, rel=0.015)      # ER16K: 9.93e9 N/m^1.5 from eq. 2
     cos_psi = np.cos(2.0 * math.pi * np.arange(z) / z)
 
     def residual(u):

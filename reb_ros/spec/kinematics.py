@@ -2,8 +2,9 @@
 Kinematic (no-slip) fault frequencies of a bearing with a rotating inner ring.
 
 The pitch diameter is the model's own, d_pitch = (d_i + d_o) / 2 from the spec's raceways, not
-a catalogue value: the simulated signal follows the simulated geometry (NOTES-NUMERICS: the
-paper's "theoretical" ER16K values use the catalogue 38.5 mm instead of its raceways' 39.32 mm).
+a catalogue value: the simulated signal follows the simulated geometry (the "theoretical"
+ER16K values of the paper, Leturiondo, Salgado, Galar, use the catalogue 38.5 mm instead of
+its raceways' 39.32 mm).
 """
 
 from __future__ import annotations

@@ -131,8 +131,8 @@ class Lubricant:
     pressure_viscosity: float = 2.0e-8  # alpha-bar (1/Pa)
     eyring_stress: float = 5.0e6       # tau_e (Pa)
     # Slip velocity below which the sinh^-1 law is linearised (m/s). The physical law has a
-    # slope eta_0 exp(alpha p) / h_c that no explicit integrator can follow (NOTES-NUMERICS):
-    # the reference slip v_ref = h_c tau_e / eta_eff is floored at this value.
+    # slope eta_0 exp(alpha p) / h_c that no explicit integrator can follow: the reference
+    # slip v_ref = h_c tau_e / eta_eff is floored at this value.
     slip_velocity_floor: float = 0.02
     # The same floor for the imex integrator, which solves the ball traction implicitly: it is
     # no longer set by the step but by the signal, chosen where the statistics stop changing
