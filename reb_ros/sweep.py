@@ -66,11 +66,6 @@ def _where(where: str, key: str) -> str:
 
 def _number(where: str, key: str, value: Any, *, positive: bool = False,
             nonneg: bool = False) -> float:
-    if isinstance(value, str):
-        try:
-            value = float(value)             # YAML 1.1 reads 1e-4 (no dot) as a string
-        except ValueError:
-            pass
     if isinstance(value, bool) or not isinstance(value, (int, float)):
         raise SweepError(f'{_where(where, key)}={value!r} is not a number.')
     value = float(value)
@@ -206,17 +201,12 @@ def expand_sweep(doc: Any, origin: str = 'sweep') -> list[dict]:
 
 def load_sweep(path: str | os.PathLike) -> list[dict]:
     """Read and validate a sweep YAML file; return its cases."""
-    import yaml
+    from .spec import yaml_load
     try:
         text = Path(path).read_text()
     except OSError as exc:
         raise SweepError(f'{str(path)!r}: cannot be read ({exc.strerror}).') from None
-    try:
-        doc = yaml.safe_load(text)
-    except yaml.YAMLError as exc:
-        reason = ' '.join(str(exc).split())
-        raise SweepError(f'{str(path)!r}: not valid YAML ({reason}).') from None
-    return expand_sweep(doc, str(path))
+    return expand_sweep(yaml_load(text, repr(str(path)), SweepError), str(path))
 
 
 def case_id(case: dict) -> str:

@@ -20,8 +20,7 @@ from scipy.optimize import brentq
 from reb_ros.cli import main
 from reb_ros.io import read_bag
 from reb_ros.model import hertz
-from reb_ros.spec import fault_frequencies, load_spec
-from reb_ros.spec.load import load_spec_text
+from reb_ros.spec import fault_frequencies, load_spec, load_spec_text
 
 ROOT = Path(__file__).resolve().parents[1]
 FS = 10240.0
@@ -103,8 +102,7 @@ def static_deflection(force):
     k_o = hertz.point_contact(2 / d, 2 / d, -2 / orr.raceway_diameter,
                               -1 / orr.groove_radius, e_p).k_n
     k = (1.0 / (k_i ** (-2.0 / 3.0) + k_o ** (-2.0 / 3.0))) ** 1.5     # eq. 2
-    # Eq. 2 with the exact ellipticity (elliptic integrals): 1.0e10 N/m^1.5.
-    assert k == pytest.approx(1.0e10, rel=0.015)
+    assert k == pytest.approx(1.0e10, rel=0.015)      # ER16K: 9.93e9 N/m^1.5 from eq. 2
     cos_psi = np.cos(2.0 * math.pi * np.arange(z) / z)
 
     def residual(u):

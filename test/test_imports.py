@@ -138,6 +138,7 @@ def test_checker_flags_forbidden_imports():
     assert violations('from ..sim import simulator', 'reb_ros.model.build')
     assert violations('from ..sweep import run_case', 'reb_ros.spec.load')
     assert violations('from ..node import qos', 'reb_ros.topic_tools.echo')
+    assert violations('from ..topic_tools import echo', 'reb_ros.node.bearing_node')
     assert violations('from .. import sweep', 'reb_ros.node.bearing_node')
     # What the layers allow.
     assert not violations('from ..node.bearing_node import main', 'reb_ros.cli.node')

@@ -33,8 +33,7 @@ OUTPUTS = ('acceleration', 'angular_velocity', 'shaft_speed', 'cage_speed', 'rin
 def cases() -> list[tuple[str, str]]:
     """Return (bearing, method) for every bundled bearing and integrator it supports."""
     from reb_ros.sim.simulator import reduced_unsupported
-    from reb_ros.spec import load_spec
-    from reb_ros.spec.load import bundled_names
+    from reb_ros.spec import bundled_names, load_spec
 
     out = []
     for name in bundled_names():
