@@ -24,3 +24,18 @@ class IntegrationError(RebError):
 
 class BagError(RebError):
     """A bag cannot be written or read."""
+
+
+class BagTruncatedError(BagError):
+    """
+    A bag's writer did not finish it (it died, or is still writing): the bag can be recovered.
+
+    Attributes
+    ----------
+    path : str
+        The bag directory.
+    """
+
+    def __init__(self, message: str, path: str = '') -> None:
+        super().__init__(message)
+        self.path = path

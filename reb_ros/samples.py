@@ -11,6 +11,26 @@ from typing import Optional
 
 import numpy as np
 
+#: Names of the race contacts of a rolling element, by their number: inner and outer race, or
+#: the two arcs (A, B) of each ring of a four-point bearing (the kernels' race-table order).
+RACE_NAMES = {2: ('inner', 'outer'), 4: ('inner_a', 'inner_b', 'outer_a', 'outer_b')}
+
+
+def race_names(n_race: int) -> tuple[str, ...]:
+    """
+    Return the names of n_race race contacts: :data:`RACE_NAMES`, else ``race0``, ``race1``...
+
+    Parameters
+    ----------
+    n_race : int
+        Race contacts per rolling element.
+
+    Returns
+    -------
+    tuple of str
+    """
+    return RACE_NAMES.get(n_race) or tuple(f'race{c}' for c in range(n_race))
+
 
 @dataclass(frozen=True)
 class SampleBlock:
@@ -45,10 +65,10 @@ class SampleBlock:
     fidelity : str
         Which model produced the block (``full`` for the multi-body model).
     race_loads : ndarray (n, n_race, z)
-        Normal load of every race contact (N), races in the order of
-        :func:`reb_ros.kernels.layout.race_names` (``inner, outer``, or ``inner_a, inner_b,
-        outer_a, outer_b`` for a four-point bearing). Default (None given): the two-race
-        stack of ``load_inner`` and ``load_outer``.
+        Normal load of every race contact (N), races in the order of :attr:`race_names`
+        (``inner, outer``, or ``inner_a, inner_b, outer_a, outer_b`` for a four-point
+        bearing). Default (None given): the two-race stack of ``load_inner`` and
+        ``load_outer``.
     """
 
     t0: float
@@ -77,6 +97,11 @@ class SampleBlock:
     def n_race(self) -> int:
         """Race contacts per rolling element (2, or 4 for a four-point bearing)."""
         return 2 if self.race_loads is None else int(np.shape(self.race_loads)[1])
+
+    @property
+    def race_names(self) -> tuple[str, ...]:
+        """Names of the race contacts of :attr:`race_loads`, in its order (see race_names)."""
+        return race_names(self.n_race)
 
     @property
     def n(self) -> int:

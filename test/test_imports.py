@@ -68,3 +68,25 @@ def test_checker_flags_forbidden_imports():
     assert not violations('from . import hertz', 'reb_ros.kernels', is_package=True)
     assert not violations('import hashlib', 'reb_ros.kernels._jit')
     assert violations('import hashlib', 'reb_ros.kernels.rhs')
+
+
+IO_MAY_IMPORT = ('reb_ros.errors', 'reb_ros.samples', 'reb_ros.spec', 'reb_ros.io')
+
+
+def test_io_depends_only_on_samples_errors_spec_and_itself():
+    root = pathlib.Path(reb_ros.__file__).parent
+    bad = []
+    for path in sorted((root / 'io').glob('*.py')):
+        package = ['reb_ros', 'io']
+        for node in ast.walk(ast.parse(path.read_text(encoding='utf-8'))):
+            if not isinstance(node, ast.ImportFrom):
+                names = [a.name for a in node.names] if isinstance(node, ast.Import) else []
+            else:
+                base = package[:len(package) - node.level + 1] if node.level else []
+                names = ['.'.join(base + ([node.module] if node.module else []))]
+                if names == ['reb_ros'] and [a.name for a in node.names] == ['__version__']:
+                    continue
+            bad += [f'reb_ros/io/{path.name}: {name}' for name in names
+                    if _within(name, 'reb_ros')
+                    and not any(_within(name, ok) for ok in IO_MAY_IMPORT)]
+    assert not bad, '\n'.join(bad)

@@ -22,7 +22,7 @@ import numpy as np
 import pytest
 import yaml
 
-from reb_ros.errors import BagError
+from reb_ros.errors import BagError, BagTruncatedError
 from reb_ros.io import TOPIC_TYPES, BagWriter, BlockEncoder, read_bag, recover_bag
 from reb_ros.samples import SampleBlock
 
@@ -446,7 +446,8 @@ def test_recovery_keeps_every_complete_chunk(tmp_path):
     # The copies keep the file name of the live bag (metadata.yaml names it).
     with open(crashed / 'live_0.mcap', 'r+b') as f:
         f.truncate(cut)
-    with pytest.raises(BagError, match='recover_bag'):
+    # The library says what is wrong and that the bag can be recovered, in no CLI's words.
+    with pytest.raises(BagTruncatedError, match='live_0.mcap is truncated.*can be recovered'):
         read_bag(crashed)
 
     report = recover_bag(crashed)

@@ -20,7 +20,7 @@ from rosbags.typesys import Stores, get_typestore
 from rosbags.typesys.store import Typestore
 
 from ..errors import BagError
-from ..kernels.layout import race_names
+from ..samples import race_names
 
 IMU = 'sensor_msgs/msg/Imu'
 TWIST_STAMPED = 'geometry_msgs/msg/TwistStamped'
@@ -106,6 +106,26 @@ def type_hash(msgtype: str) -> str:
     return typestore().hash_rihs01(msgtype)
 
 
+def stored_type_hash(msgtype: str) -> str:
+    """
+    Return the type hash a bag stores for a topic: :func:`type_hash`, or '' for a foreign type.
+
+    Parameters
+    ----------
+    msgtype : str
+        Full type name; one that the Jazzy typestore does not know (a foreign channel kept by
+        the recovery) has no hash.
+
+    Returns
+    -------
+    str
+    """
+    try:
+        return type_hash(msgtype)
+    except KeyError:
+        return ''
+
+
 def _header(frame_id: str, sec: int = 0, nanosec: int = 0) -> object:
     ts = typestore()
     stamp = ts.types['builtin_interfaces/msg/Time'](sec=sec, nanosec=nanosec)
@@ -179,9 +199,7 @@ def parse_race_label(label: str, n_race: int) -> tuple[str, ...]:
         names = tuple(label[5:].split(','))
         if len(names) == n_race:
             return names
-    if n_race in (2, 4):
-        return race_names(n_race)
-    return tuple(f'race{c}' for c in range(n_race))
+    return race_names(n_race)
 
 
 def ball_label(rows: int) -> str:
@@ -355,12 +373,8 @@ def stamped_layout(msgtype: str, frame_id: str) -> FixedLayout:
     """
     Return the fixed layout of a stamped type with a given frame.
 
-    Parameters
-    ----------
-    msgtype : str
-        ``IMU``, ``TWIST_STAMPED`` or ``POSE_STAMPED``.
-    frame_id : str
-        Header frame (its length sets the padding before the float64 tail).
+    The template is :func:`make_stamped` of ``msgtype`` and ``frame_id`` with zero values, as
+    the typestore serialises it: the frame's length sets the padding before the float64 tail.
 
     Returns
     -------

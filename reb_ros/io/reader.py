@@ -9,21 +9,23 @@ back to the typestore's deserialiser when a topic's messages do not share one la
 from __future__ import annotations
 
 from collections import defaultdict
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 import math
-import os
 from pathlib import Path
 import struct
-from typing import Optional, Union
+from typing import Optional
 
 import numpy as np
 from rosbags.rosbag2 import Reader, ReaderError
 import yaml
 
-from ..errors import BagError
+from ..errors import BagError, BagTruncatedError
 from . import messages as msgs
+from .metadata import RunMetadata, read_custom_data
+from .storage import PathLike, finished
 
-PathLike = Union[str, os.PathLike]
+# What rosbags raises on a bag it cannot read.
+_READ_ERRORS = (ReaderError, OSError, ValueError, KeyError, IndexError, EOFError, struct.error)
 
 
 @dataclass(frozen=True, eq=False)
@@ -61,7 +63,7 @@ class BagData:
     load_inner, load_outer : ndarray (m, z)
         Contact loads (N); for a four-point bearing the sums over the two arcs of a ring.
     metadata : dict
-        ``custom_data`` of ``metadata.yaml``.
+        ``custom_data`` of ``metadata.yaml``, as text.
     topics : dict
         Topic -> (message type, message count), all topics of the bag.
     topic_prefix : str
@@ -75,6 +77,8 @@ class BagData:
         Rows of the bearing (paper 3.3; from the label of the ball dimension, 1 in bags
         before multi-row bearings): the z columns of the loads are row-major, ball j in row
         j // (z / rows).
+    run_metadata : RunMetadata
+        The same ``custom_data``, typed.
     """
 
     path: Path
@@ -99,6 +103,7 @@ class BagData:
     race_loads: Optional[np.ndarray] = None
     race_names: tuple = ('inner', 'outer')
     rows: int = 1
+    run_metadata: RunMetadata = field(default_factory=RunMetadata)
 
 
 def _stack(raws: list, size: int) -> np.ndarray:
@@ -148,22 +153,6 @@ def _decode_loads(raws: list) -> tuple[np.ndarray, int, tuple[str, ...], int]:
     return values, z, names, rows
 
 
-def _read_custom(path: Path) -> dict[str, str]:
-    meta = path / 'metadata.yaml'
-    try:
-        info = yaml.safe_load(meta.read_text(encoding='utf-8'))['rosbag2_bagfile_information']
-    except OSError as exc:
-        message = (f'Cannot read the bag {str(path)!r}: its metadata.yaml cannot be read '
-                   f'({exc.strerror or exc}).')
-        raise BagError(message) from None
-    except (yaml.YAMLError, KeyError, TypeError):
-        message = (f'Cannot read the bag {str(path)!r}: its metadata.yaml is not rosbag2 '
-                   'metadata.')
-        raise BagError(message) from None
-    custom = info.get('custom_data') if isinstance(info, dict) else None
-    return {str(k): str(v) for k, v in (custom or {}).items()}
-
-
 def _frozen(a: np.ndarray) -> np.ndarray:
     a = np.ascontiguousarray(a)
     a.setflags(write=False)
@@ -210,8 +199,9 @@ def read_bag(path: PathLike) -> BagData:
     Raises
     ------
     BagError
-        When the bag is missing or cannot be read (a bag whose writer died needs
-        :func:`~reb_ros.io.writer.recover_bag` first).
+        When the bag is missing or cannot be read, or a metadata value is malformed;
+        :class:`~reb_ros.errors.BagTruncatedError` when a file of it is not finished (its
+        writer died: :func:`~reb_ros.io.recovery.recover_bag` makes it readable).
     """
     path = Path(path)
     if not path.exists():
@@ -220,7 +210,8 @@ def read_bag(path: PathLike) -> BagData:
         message = (f'Cannot read the bag {str(path)!r}: it is not a directory (a rosbag2 bag '
                    'is a directory with metadata.yaml).')
         raise BagError(message)
-    custom = _read_custom(path)
+    custom = read_custom_data(path)
+    run = RunMetadata.from_custom_data(custom)
     raws: dict[str, list] = defaultdict(list)
     log_ns: dict[str, list] = defaultdict(list)
     try:
@@ -228,7 +219,7 @@ def read_bag(path: PathLike) -> BagData:
             topics = {name: (info.msgtype, int(info.msgcount))
                       for name, info in reader.topics.items()}
             prefix = _sample_prefix(path, {c.topic: c.msgtype for c in reader.connections},
-                                    custom.get('reb.topic_prefix'))
+                                    run.topic_prefix)
             wanted = [c for c in reader.connections
                       if c.topic.startswith(prefix)
                       and msgs.TOPIC_TYPES.get(c.topic[len(prefix):]) == c.msgtype]
@@ -238,21 +229,18 @@ def read_bag(path: PathLike) -> BagData:
                     name = conn.topic[len(prefix):]
                     raws[name].append(raw)
                     log_ns[name].append(stamp)
-    except (ReaderError, OSError, ValueError, KeyError, IndexError, EOFError,
-            struct.error) as exc:
-        message = (f'Cannot read the bag {str(path)!r}: {exc} (if its writer died, '
-                   'recover_bag can rebuild it).')
-        raise BagError(message) from None
+    except _READ_ERRORS as exc:
+        _raise_if_truncated(path, f'Cannot read the bag {str(path)!r}')
+        raise BagError(f'Cannot read the bag {str(path)!r}: {exc}.') from None
 
     vib_ns, imu = _decode_stamped(msgs.IMU, raws['vibration'])
     cage_ns, cage = _decode_stamped(msgs.TWIST_STAMPED, raws['cage_speed'])
     shaft_ns, shaft = _decode_stamped(msgs.TWIST_STAMPED, raws['shaft_speed'])
     pose_ns, pose = _decode_stamped(msgs.POSE_STAMPED, raws['ring_pose'])
     loads, z, race_names, rows = _decode_loads(raws['contact_loads'])
-    if z == 0 and 'reb.z' in custom:
-        z = int(custom['reb.z'])
-        rows = int(custom.get('reb.rows', '1'))
-        race_names = msgs.parse_race_label('race', int(custom.get('reb.n_race', '2')))
+    if z == 0 and run.z is not None:
+        z, rows = run.z, run.rows or 1
+        race_names = msgs.parse_race_label('race', run.n_race or 2)
         loads = np.zeros((0, len(race_names) * z))
     n_race = len(race_names)
     races = loads.reshape(loads.shape[0], n_race, z)
@@ -261,8 +249,8 @@ def read_bag(path: PathLike) -> BagData:
     loads_ns = np.array(log_ns['contact_loads'], dtype=np.int64)
 
     rate = float('nan')
-    if 'reb.sample_rate_hz' in custom:
-        rate = float(custom['reb.sample_rate_hz'])
+    if run.sample_rate_hz is not None:
+        rate = run.sample_rate_hz
     elif len(vib_ns) > 1:
         rate = 1e9 / float(np.median(np.diff(vib_ns)))
 
@@ -290,12 +278,20 @@ def read_bag(path: PathLike) -> BagData:
         race_loads=_frozen(races),
         race_names=race_names,
         rows=rows,
+        run_metadata=run,
     )
 
 
-# -- summaries -----------------------------------------------------------------------------
+def _raise_if_truncated(path: Path, context: str) -> None:
+    """Raise BagTruncatedError when the bag has a missing or unfinished storage file."""
+    try:
+        summary = describe_bag(path)
+    except BagError:
+        return
+    _check_finished(summary, context)
 
-_MAGIC = b'\x89MCAP0\r\n'
+
+# -- summaries -----------------------------------------------------------------------------
 
 
 @dataclass(frozen=True)
@@ -315,7 +311,7 @@ class FileSummary:
         Log time of its first message and its span (ns).
     complete : bool
         Whether the file exists and ends with the MCAP footer magic (a file whose writer died
-        does not: run :func:`~reb_ros.io.writer.recover_bag`).
+        does not until the bag is recovered: :func:`~reb_ros.io.recovery.recover_bag`).
     """
 
     name: str
@@ -344,7 +340,8 @@ class BagSummary:
     files : tuple of FileSummary
         Storage files in order.
     custom_data : dict
-        Run metadata (``reb.spec``, ``reb.command_line``, ``reb.fidelity``, ...).
+        Run metadata as text (``reb.spec``, ``reb.command_line``, ``reb.fidelity``, ...); typed
+        in :attr:`run_metadata`.
     """
 
     path: Path
@@ -372,9 +369,21 @@ class BagSummary:
         return {t: (n / d if d > 0 else float('nan')) for t, (_, n) in self.topics.items()}
 
     @property
+    def run_metadata(self) -> RunMetadata:
+        """
+        The run metadata, typed.
+
+        Raises
+        ------
+        BagError
+            When a value is malformed (naming the key and the value).
+        """
+        return RunMetadata.from_custom_data(self.custom_data)
+
+    @property
     def spec_name(self) -> str:
         """Name of the stored bearing spec ('' when there is none)."""
-        text = self.custom_data.get('reb.spec', '')
+        text = self.run_metadata.spec or ''
         try:
             spec = yaml.safe_load(text) if text else None
         except yaml.YAMLError:
@@ -399,6 +408,7 @@ class BagSummary:
             (name, text), ``command_line``, ``fidelity``, ``custom_data``.
         """
         rates = self.rates_hz
+        run = self.run_metadata
         return {
             'path': str(self.path),
             'complete': self.complete,
@@ -413,25 +423,11 @@ class BagSummary:
                        'message_count': f.message_count, 'start_ns': f.start_ns,
                        'duration_s': f.duration_ns / 1e9, 'complete': f.complete}
                       for f in self.files],
-            'spec': {'name': self.spec_name, 'text': self.custom_data.get('reb.spec', '')},
-            'command_line': self.custom_data.get('reb.command_line', ''),
-            'fidelity': self.custom_data.get('reb.fidelity', ''),
+            'spec': {'name': self.spec_name, 'text': run.spec or ''},
+            'command_line': run.command_line or '',
+            'fidelity': run.fidelity or '',
             'custom_data': dict(self.custom_data),
         }
-
-
-def _ends_with_magic(path: Path) -> tuple[int, bool]:
-    try:
-        with open(path, 'rb') as f:
-            size = os.fstat(f.fileno()).st_size
-            if size < 2 * len(_MAGIC):
-                return size, False
-            f.seek(size - len(_MAGIC))
-            return size, f.read(len(_MAGIC)) == _MAGIC
-    except FileNotFoundError:
-        return -1, False
-    except OSError as exc:
-        raise BagError(f'Cannot read {str(path)!r}: {exc.strerror or exc}.') from None
 
 
 def _ns(entry: object, key: str) -> int:
@@ -483,7 +479,7 @@ def describe_bag(path: PathLike) -> BagSummary:
         raise BagError(message) from None
     files = []
     for name in names:
-        size, complete = _ends_with_magic(path / name)
+        size, complete = finished(path / name)
         entry = per_file.get(name, {})
         files.append(FileSummary(name, size, int(entry.get('message_count', 0) or 0),
                                  _ns(entry, 'starting_time'), _ns(entry, 'duration'), complete))
@@ -499,30 +495,38 @@ def check_bag(path: PathLike) -> BagSummary:
     Parameters
     ----------
     path : str or path-like
-        Bag directory.
+        The bag directory to check.
 
     Returns
     -------
     BagSummary
-        Its summary.
+        What :func:`describe_bag` says of it.
 
     Raises
     ------
+    BagTruncatedError
+        When a storage file is missing or not finished (the bag can be recovered).
     BagError
-        Naming the first problem found.
+        When metadata.yaml is unusable or a file does not open.
     """
     summary = describe_bag(path)
-    for f in summary.files:
-        if not f.complete:
-            state = 'is missing' if f.size_bytes < 0 else 'is not finished (no MCAP footer)'
-            message = (f'The bag {str(summary.path)!r} is not readable: {f.name} {state}; '
-                       'recover_bag (reb bag recover) can rebuild it.')
-            raise BagError(message)
+    _check_finished(summary, f'The bag {str(summary.path)!r} is not readable')
     try:
         with Reader(summary.path) as reader:
             reader.message_count  # noqa: B018 - opening reads every file's summary
-    except (ReaderError, OSError, ValueError, KeyError, IndexError, EOFError,
-            struct.error) as exc:
+    except _READ_ERRORS as exc:
         message = f'The bag {str(summary.path)!r} is not readable: {exc}.'
         raise BagError(message) from None
     return summary
+
+
+def _check_finished(summary: BagSummary, context: str) -> None:
+    """Raise BagTruncatedError (``context: its file ...``) for a missing or unfinished file."""
+    for f in summary.files:
+        if not f.complete:
+            state = ('is missing' if f.size_bytes < 0 else
+                     'is truncated (no MCAP summary and footer: its writer died or is still '
+                     'writing)')
+            message = (f'{context}: its file {f.name} {state}; the bag can be recovered, '
+                       'keeping every complete chunk.')
+            raise BagTruncatedError(message, str(summary.path))

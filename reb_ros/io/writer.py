@@ -1,13 +1,13 @@
 """
-Crash-safe rosbag2 MCAP writer for SampleBlocks and raw messages, and recovery of broken bags.
+Crash-safe rosbag2 MCAP writer for SampleBlocks and raw messages.
 
 Layout of a bag directory ``<dir>``: ``<dir>/metadata.yaml`` (rosbag2 format version 9) and
 ``<dir>/<dirname>_<k>.mcap``, k = 0, 1, ... (a new file whenever the current one exceeds the
 split duration or size). Each MCAP is chunked; the writer finishes a chunk and hands it to the
 operating system whenever about ``flush_interval_s`` of data (simulation or wall time) is
 pending, so a SIGKILL loses at most that much. ``metadata.yaml`` is written at open and at each
-split (listing the files, no counts) and for real at close; :func:`recover_bag` rebuilds the
-broken files and ``metadata.yaml`` of a bag whose process died.
+split (listing the files, no counts) and for real at close; a bag whose process died can be
+recovered (:func:`reb_ros.io.recovery.recover_bag` rebuilds its files and ``metadata.yaml``).
 
 A disk error while recording (``ENOSPC``, ``EIO``, ``EROFS``, ``EACCES``) does not end the
 caller's loop: the writer closes what it can, raises one :class:`BagError`, records the reason
@@ -17,12 +17,9 @@ in :attr:`BagWriter.failed` and ignores (counting) everything written after it.
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass, field
-import errno
-import io
+from dataclasses import dataclass
 import logging
 import math
-import mmap
 import os
 from pathlib import Path
 import re
@@ -30,48 +27,24 @@ import threading
 import time
 from typing import Callable, Optional, Union
 
-from mcap.data_stream import ReadDataStream
-from mcap.reader import make_reader
-from mcap.records import Channel, Chunk, Message, Metadata, Schema
-from mcap.stream_reader import breakup_chunk
-from mcap.writer import CompressionType, Writer
+from mcap.writer import Writer
 import numpy as np
-import yaml
 
 from .. import __version__
 from ..errors import BagError
 from ..samples import SampleBlock
 from . import messages as msgs
 from .encoder import MAX_KINEMATICS_RATE_HZ, TOPIC_TYPES, BlockEncoder
+from .metadata import (METADATA_NAME, STREAM_METADATA_NAME, RunMetadata, bag_info, dump_info,
+                       write_yaml_file)
+from .storage import PathLike, open_mcap, oserror_text
 
 _LOG = logging.getLogger(__name__)
 
-__all__ = ['BagWriter', 'FileRecovery', 'RecoveryReport', 'bag_info', 'recover_bag',
-           'write_metadata_yaml', 'MAX_KINEMATICS_RATE_HZ']
+__all__ = ['BagWriter', 'MAX_KINEMATICS_RATE_HZ']
 
-CHUNK_SIZE = 1024 * 1024
-METADATA_NAME = 'reb'
-STREAM_METADATA_NAME = 'reb.stream'
-LIBRARY = f'reb_ros/{__version__}'
-ROS_DISTRO = 'jazzy'
-_MAGIC = b'\x89MCAP0\r\n'
 # Bytes of an MCAP Message record besides its data: opcode, length, channel, sequence, 2 times.
 _MESSAGE_OVERHEAD = 1 + 8 + 2 + 4 + 8 + 8
-
-PathLike = Union[str, os.PathLike]
-
-
-def _compression() -> CompressionType:
-    try:
-        import zstandard  # noqa: F401
-        return CompressionType.ZSTD
-    except ImportError:
-        pass
-    try:
-        import lz4.frame  # noqa: F401
-        return CompressionType.LZ4
-    except ImportError:
-        return CompressionType.NONE
 
 
 class _File:
@@ -114,143 +87,9 @@ class _File:
         self._f.close()
 
 
-def _open_mcap(stream: object) -> Writer:
-    writer = Writer(stream, chunk_size=CHUNK_SIZE, compression=_compression())
-    # rosbags refuses an MCAP whose profile is not ros2.
-    writer.start(profile='ros2', library=LIBRARY)
-    return writer
-
 
 def _channel_metadata(msgtype: str) -> dict[str, str]:
-    return {'offered_qos_profiles': '[]', 'topic_type_hash': _safe_hash(msgtype)}
-
-
-def _safe_hash(msgtype: str) -> str:
-    try:
-        return msgs.type_hash(msgtype)
-    except KeyError:   # a type the Jazzy typestore does not know (a foreign channel)
-        return ''
-
-
-def bag_info(files: Sequence[tuple[str, int, int, int]], topics: Mapping[str, tuple[str, int]],
-             custom_data: Mapping[str, str]) -> dict:
-    """
-    Build the ``rosbag2_bagfile_information`` mapping (format version 9).
-
-    Parameters
-    ----------
-    files : sequence of (name, first_ns, last_ns, count)
-        Storage files in order: name relative to the bag directory, log times of the first and
-        last message (ns; ignored when count is 0) and the number of messages.
-    topics : mapping
-        Topic name -> (message type, message count), in channel order.
-    custom_data : mapping
-        String -> string metadata of the run.
-
-    Returns
-    -------
-    dict
-        The mapping below the top-level key of ``metadata.yaml``.
-    """
-    entries = []
-    starts, ends = [], []
-    for name, first_ns, last_ns, count in files:
-        start = int(first_ns) if count else 0
-        duration = int(last_ns - first_ns) if count else 0
-        if count:
-            starts.append(int(first_ns))
-            ends.append(int(last_ns))
-        entries.append({
-            'path': name,
-            'starting_time': {'nanoseconds_since_epoch': start},
-            'duration': {'nanoseconds': duration},
-            'message_count': int(count),
-        })
-    count = int(sum(f[3] for f in files))
-    start = min(starts) if starts else 0
-    duration = max(ends) - start if starts else 0
-    return {
-        'version': 9,
-        'storage_identifier': 'mcap',
-        'duration': {'nanoseconds': duration},
-        'starting_time': {'nanoseconds_since_epoch': start},
-        'message_count': count,
-        'topics_with_message_count': [
-            {
-                'topic_metadata': {
-                    'name': name,
-                    'type': msgtype,
-                    'serialization_format': 'cdr',
-                    # rosbag2 9 reads a list of QoS profiles here; none were offered.
-                    'offered_qos_profiles': [],
-                    'type_description_hash': _safe_hash(msgtype),
-                },
-                'message_count': int(n),
-            }
-            for name, (msgtype, n) in topics.items()
-        ],
-        'compression_format': '',
-        'compression_mode': '',
-        'relative_file_paths': [f[0] for f in files],
-        'files': entries,
-        'custom_data': {str(k): str(v) for k, v in custom_data.items()},
-        'ros_distro': ROS_DISTRO,
-    }
-
-
-class _Dumper(yaml.SafeDumper):
-    """Safe dumper that writes multi-line strings (the spec YAML) as literal blocks."""
-
-
-def _represent_str(dumper: yaml.SafeDumper, value: str) -> yaml.Node:
-    style = '|' if '\n' in value else None
-    return dumper.represent_scalar('tag:yaml.org,2002:str', value, style=style)
-
-
-_Dumper.add_representer(str, _represent_str)
-
-
-def _dump_info(info: dict) -> str:
-    return yaml.dump(info, Dumper=_Dumper, sort_keys=False, default_flow_style=False,
-                     allow_unicode=True)
-
-
-def _write_yaml_file(directory: Path, info: dict) -> None:
-    """Write ``metadata.yaml`` atomically; raises OSError."""
-    target = directory / 'metadata.yaml'
-    tmp = directory / 'metadata.yaml.tmp'
-    tmp.write_text(_dump_info({'rosbag2_bagfile_information': info}), encoding='utf-8')
-    os.replace(tmp, target)
-
-
-def _oserror_text(exc: OSError) -> str:
-    text = exc.strerror or (os.strerror(exc.errno) if exc.errno else '') or str(exc)
-    name = errno.errorcode.get(exc.errno) if exc.errno else None
-    return f'{text} ({name})' if name else text
-
-
-def write_metadata_yaml(directory: Path, info: dict) -> None:
-    """
-    Write ``<directory>/metadata.yaml`` atomically (temporary file, then rename).
-
-    Parameters
-    ----------
-    directory : Path
-        Bag directory.
-    info : dict
-        Result of :func:`bag_info`.
-
-    Raises
-    ------
-    BagError
-        When the file cannot be written.
-    """
-    try:
-        _write_yaml_file(directory, info)
-    except OSError as exc:
-        message = (f'Cannot write the bag metadata {str(directory / "metadata.yaml")!r}: '
-                   f'{_oserror_text(exc)}.')
-        raise BagError(message) from None
+    return {'offered_qos_profiles': '[]', 'topic_type_hash': msgs.stored_type_hash(msgtype)}
 
 
 def _normalise_prefix(prefix: str) -> str:
@@ -301,10 +140,12 @@ class BagWriter:
     ----------
     path : str or path-like
         Bag directory; created, must not exist or be empty.
-    metadata : mapping
-        Run metadata (e.g. ``reb.spec``, ``reb.command_line``); stored as strings in
-        ``custom_data`` of ``metadata.yaml`` and in an MCAP metadata record named ``reb`` in
-        every file.
+    metadata : RunMetadata or mapping
+        The run (e.g. ``RunMetadata.of(sim, command_line=...)``), or the same as a mapping of
+        ``custom_data`` keys (``reb.spec``, ``reb.command_line``, ...) to values; stored as
+        strings in ``custom_data`` of ``metadata.yaml`` and in an MCAP metadata record named
+        ``reb`` in every file, completed by the writer (version, topic prefix, encoder and
+        stream settings; see :attr:`metadata`).
     frame_id : str
         ``header.frame_id`` of the stamped messages (ignored when ``encoder`` is given).
     kinematics_rate_hz : float
@@ -344,6 +185,8 @@ class BagWriter:
         all given to ``write_*`` afterwards.
     counts : dict
         Topic -> messages written.
+    custom_data : dict
+        The ``custom_data`` strings the bag holds so far (:attr:`metadata` as text).
     files : list of Path
         The storage files so far.
 
@@ -358,7 +201,7 @@ class BagWriter:
     threads (a node's timer and its subscription callbacks): one lock serialises them.
     """
 
-    def __init__(self, path: PathLike, *, metadata: Mapping[str, object],
+    def __init__(self, path: PathLike, *, metadata: Union[RunMetadata, Mapping[str, object]],
                  frame_id: str = 'bearing', kinematics_rate_hz: float = 512.0,
                  z: Optional[int] = None, flush_interval_s: float = 1.0,
                  topic_prefix: str = '/', split_duration_s: Optional[float] = None,
@@ -392,10 +235,14 @@ class BagWriter:
         self.topic_prefix = _normalise_prefix(topic_prefix)
         self.split_duration_s = None if split_duration_s is None else float(split_duration_s)
         self.split_size_bytes = None if split_size_bytes is None else int(split_size_bytes)
-        self.custom_data: dict[str, str] = {str(k): str(v) for k, v in metadata.items()}
-        self.custom_data.setdefault('reb.version', __version__)
+        if isinstance(metadata, Mapping):
+            metadata = RunMetadata.from_custom_data(metadata)
+        elif not isinstance(metadata, RunMetadata):
+            raise BagError(f'metadata={metadata!r} is neither a RunMetadata nor a mapping.')
+        self.custom_data: dict[str, str] = metadata.to_custom_data()
+        self.custom_data.setdefault(RunMetadata.key('version'), __version__)
         self.custom_data.update(encoder.static_metadata())
-        self.custom_data['reb.topic_prefix'] = self.topic_prefix
+        self.custom_data[RunMetadata.key('topic_prefix')] = self.topic_prefix
         self.failed: Optional[str] = None
         self.dropped_messages = 0
 
@@ -448,6 +295,11 @@ class BagWriter:
         return dict(self._sample_topics)
 
     @property
+    def metadata(self) -> RunMetadata:
+        """The run metadata the bag holds so far (the stream's part once the first block is in)."""
+        return RunMetadata.from_custom_data(self.custom_data)
+
+    @property
     def closed(self) -> bool:
         """Whether :meth:`close` has run or a disk error stopped the recording."""
         return self._closed or self.failed is not None
@@ -466,7 +318,7 @@ class BagWriter:
                 raise BagError(message)
             path.mkdir(parents=True, exist_ok=True)
         except OSError as exc:
-            message = f'Cannot create the bag {str(path)!r}: {_oserror_text(exc)}.'
+            message = f'Cannot create the bag {str(path)!r}: {oserror_text(exc)}.'
             raise BagError(message) from None
         try:
             self._open_file()
@@ -474,7 +326,7 @@ class BagWriter:
         except OSError as exc:
             self._close_stream_quietly()
             verb = 'create' if not self._file_stats else 'write'
-            message = f'Cannot {verb} the bag {str(path)!r}: {_oserror_text(exc)}.'
+            message = f'Cannot {verb} the bag {str(path)!r}: {oserror_text(exc)}.'
             raise BagError(message) from None
 
     def _open_file(self) -> None:
@@ -484,7 +336,7 @@ class BagWriter:
         stream = _File(target)
         self._stream = stream
         self._file_stats.append(_FileStat(target))
-        self._writer = writer = _open_mcap(stream)
+        self._writer = writer = open_mcap(stream)
         schemas: dict[str, int] = {}
         for topic, msgtype in self._topic_types.items():
             if msgtype not in schemas:
@@ -505,11 +357,11 @@ class BagWriter:
         if self._stream_written or not self.encoder.started:
             return
         stream = self.encoder.stream_metadata()
-        fidelity = stream.pop('reb.fidelity')
-        self.custom_data.setdefault('reb.fidelity', fidelity)
+        key = RunMetadata.key('fidelity')
+        fidelity = stream.pop(key)
+        self.custom_data.setdefault(key, fidelity)
         self.custom_data.update(stream)
-        self._writer.add_metadata(STREAM_METADATA_NAME,
-                                  {**stream, 'reb.fidelity': self.custom_data['reb.fidelity']})
+        self._writer.add_metadata(STREAM_METADATA_NAME, {**stream, key: self.custom_data[key]})
         self._stream_written = True
 
     def _topics(self) -> dict[str, tuple[str, int]]:
@@ -519,13 +371,13 @@ class BagWriter:
         return bag_info([s.entry() for s in self._file_stats], self._topics(), self.custom_data)
 
     def _write_yaml(self) -> None:
-        _write_yaml_file(self.path, self._info())
+        write_yaml_file(self.path, self._info())
 
     def _finish_file(self, sync: bool) -> None:
         """Finish the current MCAP (last chunk, summary, footer) and close it."""
         info = self._info()
         # rosbag2 keeps a copy of metadata.yaml inside the MCAP; so do we.
-        self._writer.add_metadata('rosbag2', {'serialized_metadata': _dump_info(info)})
+        self._writer.add_metadata('rosbag2', {'serialized_metadata': dump_info(info)})
         self._writer.finish()
         # A split only flushes (an fsync could stall the caller's real-time loop for tens of
         # ms; a killed process loses nothing the kernel holds); close puts the file on disk.
@@ -622,13 +474,13 @@ class BagWriter:
         target = exc.filename or (self._stream.path if self._stream is not None
                                   else self.mcap_path)
         self.failed = (f'Recording to the bag {str(self.path)!r} stopped: writing '
-                       f'{str(target)!r} failed with {_oserror_text(exc)}.')
+                       f'{str(target)!r} failed with {oserror_text(exc)}.')
         self.dropped_messages += n_messages + self._unflushed_messages
         self._unflushed_messages = 0
         self._unflushed_bytes = 0
         self._close_stream_quietly()
-        _LOG.error('%s %d messages lost; what was flushed before stays readable after '
-                   'recover_bag.', self.failed, self.dropped_messages)
+        _LOG.error('%s %d messages lost; what was flushed before stays readable once the bag '
+                   'is recovered.', self.failed, self.dropped_messages)
         raise BagError(self.failed) from None
 
     # -- writing -------------------------------------------------------------------------
@@ -827,410 +679,3 @@ class BagWriter:
             self._finish_file(sync=False)
             self._open_file()
             self._write_yaml()
-
-
-# -- recovery ------------------------------------------------------------------------------
-
-
-@dataclass(frozen=True)
-class FileRecovery:
-    """
-    What :func:`recover_bag` found and did in one storage file.
-
-    Attributes
-    ----------
-    mcap_path : Path
-        The file (rewritten or intact).
-    broken_path : Path or None
-        Where the damaged original was moved; None when the file was intact.
-    was_complete : bool
-        Whether the file already had its summary and footer.
-    message_counts : dict
-        Topic -> messages kept.
-    bytes_valid : int
-        Length of the readable prefix of the original file.
-    bytes_dropped : int
-        Bytes after it that could not be used (a truncated or corrupt record).
-    reason : str
-        Why the scan stopped early ('' when the file was complete).
-    kept : bool
-        False for a file that held nothing at all (created just before a crash): it is moved
-        aside and no longer listed in ``metadata.yaml``.
-    """
-
-    mcap_path: Path
-    broken_path: Optional[Path]
-    was_complete: bool
-    message_counts: dict[str, int]
-    bytes_valid: int
-    bytes_dropped: int
-    reason: str
-    kept: bool = True
-
-
-@dataclass(frozen=True)
-class RecoveryReport:
-    """
-    What :func:`recover_bag` found and did, summed over the bag's files.
-
-    Attributes
-    ----------
-    path : Path
-        Bag directory.
-    mcap_path : Path
-        The last storage file kept (the only one of a single-file bag).
-    broken_path : Path or None
-        Where the last damaged original was moved; None when every file was intact.
-    was_complete : bool
-        Whether every file already had its summary and footer (then only metadata.yaml is
-        rewritten).
-    message_counts : dict
-        Topic -> messages kept.
-    bytes_valid : int
-        Total length of the readable prefixes of the original files.
-    bytes_dropped : int
-        Bytes after them that could not be used.
-    reason : str
-        Why scans stopped early ('' when every file was complete).
-    files : tuple of FileRecovery
-        The same per file, in bag order.
-    """
-
-    path: Path
-    mcap_path: Path
-    broken_path: Optional[Path]
-    was_complete: bool
-    message_counts: dict[str, int]
-    bytes_valid: int
-    bytes_dropped: int
-    reason: str
-    files: tuple[FileRecovery, ...] = field(default=())
-
-    @property
-    def message_count(self) -> int:
-        """Messages kept in all topics."""
-        return sum(self.message_counts.values())
-
-    def describe(self) -> str:
-        """
-        Return a human-readable account of the recovery, one line per file and a total.
-
-        Returns
-        -------
-        str
-        """
-        lines = []
-        for f in self.files:
-            n = sum(f.message_counts.values())
-            if not f.kept:
-                state = f'empty, moved to {f.broken_path.name}'
-            elif f.was_complete:
-                state = 'intact'
-            else:
-                state = (f'rebuilt ({f.bytes_dropped} B dropped: {f.reason}); original kept as '
-                         f'{f.broken_path.name}')
-            lines.append(f'{f.mcap_path.name}: {n} messages, {state}')
-        lines.append(f'{self.path}: {self.message_count} messages in '
-                     f'{sum(f.kept for f in self.files)} file(s), {self.bytes_dropped} B dropped; '
-                     'metadata.yaml rewritten')
-        return '\n'.join(lines)
-
-
-@dataclass
-class _Scan:
-    schemas: dict[int, Schema]
-    channels: dict[int, Channel]
-    messages: list[Message]
-    metadata: list[Metadata]
-    complete: bool
-    valid_end: int
-    size: int
-    reason: str
-    counts: dict[int, int] = field(default_factory=dict)
-    first_ns: int = 0
-    last_ns: int = 0
-
-
-def _scan_mcap(path: Path) -> _Scan:
-    """
-    Walk an MCAP record by record, stopping at the first truncated or corrupt record.
-
-    Parameters
-    ----------
-    path : Path
-        The MCAP file.
-
-    Returns
-    -------
-    _Scan
-        Schemas, channels, messages (in file order) and metadata records of the readable
-        prefix, whether the file was complete, and where and why the walk stopped.
-
-    Raises
-    ------
-    BagError
-        When the file cannot be opened or does not start with the MCAP magic.
-    """
-    try:
-        with open(path, 'rb') as f:
-            size = os.fstat(f.fileno()).st_size
-            if size < len(_MAGIC):
-                raise BagError(f'The file {str(path)!r} is too short to be an MCAP ({size} B).')
-            with mmap.mmap(f.fileno(), 0, access=mmap.ACCESS_READ) as mm:
-                scan = _walk(path, mm, size)
-    except OSError as exc:
-        raise BagError(f'Cannot read {str(path)!r}: {_oserror_text(exc)}.') from None
-    for m in scan.messages:
-        scan.counts[m.channel_id] = scan.counts.get(m.channel_id, 0) + 1
-    times = [m.log_time for m in scan.messages if m.channel_id in scan.channels]
-    scan.first_ns, scan.last_ns = min(times, default=0), max(times, default=0)
-    return scan
-
-
-def _walk(path: Path, mm: mmap.mmap, size: int) -> _Scan:
-    if mm[:8] != _MAGIC:
-        raise BagError(f'The file {str(path)!r} does not start with the MCAP magic.')
-    scan = _Scan({}, {}, [], [], False, 8, size, '')
-    pos = 8
-    while True:
-        if pos + 9 > size:
-            scan.reason = f'the file ends inside a record header at byte {pos}'
-            break
-        opcode = mm[pos]
-        length = int.from_bytes(mm[pos + 1:pos + 9], 'little')
-        end = pos + 9 + length
-        if end > size:
-            scan.reason = (f'record 0x{opcode:02x} at byte {pos} needs {length} B but the file '
-                           f'ends at {size}')
-            break
-        stream = ReadDataStream(io.BytesIO(mm[pos + 9:end]))
-        try:
-            if opcode == 0x03:
-                schema = Schema.read(stream)
-                scan.schemas[schema.id] = schema
-            elif opcode == 0x04:
-                channel = Channel.read(stream)
-                scan.channels[channel.id] = channel
-            elif opcode == 0x05:
-                scan.messages.append(Message.read(stream, length))
-            elif opcode == 0x06:
-                records = breakup_chunk(Chunk.read(stream), validate_crc=True)
-                for record in records:
-                    if isinstance(record, Schema):
-                        scan.schemas[record.id] = record
-                    elif isinstance(record, Channel):
-                        scan.channels[record.id] = record
-                    else:
-                        scan.messages.append(record)
-            elif opcode == 0x0C:
-                scan.metadata.append(Metadata.read(stream))
-            elif opcode in (0x0F, 0x02):   # data end, footer: the data section is whole
-                scan.valid_end = end
-                scan.complete = (mm[size - 8:size] == _MAGIC)
-                if not scan.complete:
-                    scan.reason = 'the summary section is truncated'
-                break
-        except Exception as exc:  # noqa: B902 - any decoding failure ends the readable prefix
-            scan.reason = f'record 0x{opcode:02x} at byte {pos} is corrupt ({exc!r})'
-            break
-        scan.valid_end = end
-        pos = end
-    return scan
-
-
-def _summary_scan(path: Path) -> Optional[_Scan]:
-    """
-    Describe a finished MCAP from its summary section, without decompressing its chunks.
-
-    Returns None when the file lacks the trailing magic or a usable summary (then it is
-    walked instead).
-    """
-    try:
-        with open(path, 'rb') as f:
-            size = os.fstat(f.fileno()).st_size
-            if size < 2 * len(_MAGIC):
-                return None
-            f.seek(size - len(_MAGIC))
-            if f.read(len(_MAGIC)) != _MAGIC:
-                return None
-            f.seek(0)
-            reader = make_reader(f)
-            summary = reader.get_summary()
-            if summary is None or summary.statistics is None:
-                return None
-            metadata = [Metadata(name=m.name, metadata=dict(m.metadata))
-                        for m in reader.iter_metadata()]
-    except OSError as exc:
-        raise BagError(f'Cannot read {str(path)!r}: {_oserror_text(exc)}.') from None
-    except Exception:  # noqa: B902 - a damaged summary: walk the file instead
-        return None
-    stats = summary.statistics
-    scan = _Scan(dict(summary.schemas), dict(summary.channels), [], metadata, True, size, size,
-                 '')
-    scan.counts = {int(k): int(v) for k, v in stats.channel_message_counts.items()}
-    if stats.message_count:
-        scan.first_ns, scan.last_ns = int(stats.message_start_time), int(stats.message_end_time)
-    return scan
-
-
-def _index_key(path: Path) -> tuple[str, int, str]:
-    match = re.fullmatch(r'(.*)_(\d+)', path.stem)
-    if match:
-        return (match.group(1), int(match.group(2)), path.name)
-    return (path.stem, -1, path.name)
-
-
-def _bag_files(path: Path) -> list[Path]:
-    """Storage files of a bag: those metadata.yaml lists, in its order, then any others."""
-    listed: list[Path] = []
-    meta = path / 'metadata.yaml'
-    if meta.is_file():
-        try:
-            info = yaml.safe_load(meta.read_text(encoding='utf-8'))['rosbag2_bagfile_information']
-            listed = [path / Path(p).name for p in info['relative_file_paths']]
-        except (OSError, yaml.YAMLError, KeyError, TypeError):
-            listed = []
-    files = [p for p in listed if p.is_file()]
-    others = sorted((p for p in path.glob('*.mcap') if p.is_file() and p not in files),
-                    key=_index_key)
-    files += others
-    if not files:
-        raise BagError(f'Cannot recover the bag {str(path)!r}: it holds no .mcap file.')
-    return files
-
-
-def _free_name(path: Path) -> Path:
-    candidate = path.with_name(path.name + '.broken')
-    i = 1
-    while candidate.exists():
-        candidate = path.with_name(f'{path.name}.broken.{i}')
-        i += 1
-    return candidate
-
-
-def _is_empty_start(path: Path) -> bool:
-    """Whether a file holds nothing but (a prefix of) the MCAP magic: created, never written."""
-    try:
-        data = path.read_bytes()[:len(_MAGIC) + 1]
-    except OSError:
-        return False
-    return len(data) < len(_MAGIC) and _MAGIC.startswith(data)
-
-
-def _rewrite(mcap_path: Path, scan: _Scan) -> Path:
-    """Move a broken MCAP aside and write a valid one with its readable messages."""
-    broken = _free_name(mcap_path)
-    kept = [m for m in scan.messages if m.channel_id in scan.channels]
-    try:
-        os.replace(mcap_path, broken)
-        with open(mcap_path, 'xb') as stream:
-            writer = _open_mcap(stream)
-            schema_ids = {sid: writer.register_schema(s.name, s.encoding, s.data)
-                          for sid, s in sorted(scan.schemas.items())}
-            channel_ids = {cid: writer.register_channel(c.topic, c.message_encoding,
-                                                        schema_ids.get(c.schema_id, 0),
-                                                        dict(c.metadata))
-                           for cid, c in sorted(scan.channels.items())}
-            for record in scan.metadata:
-                if record.name != 'rosbag2':
-                    writer.add_metadata(record.name, dict(record.metadata))
-            for m in kept:
-                writer.add_message(channel_ids[m.channel_id], m.log_time, m.data,
-                                   m.publish_time, m.sequence)
-            writer.finish()
-            stream.flush()
-            os.fsync(stream.fileno())
-    except OSError as exc:
-        message = f'Cannot rewrite the bag file {str(mcap_path)!r}: {_oserror_text(exc)}.'
-        raise BagError(message) from None
-    return broken
-
-
-def recover_bag(path: PathLike) -> RecoveryReport:
-    """
-    Make the bag of a process that died readable again, keeping every complete chunk.
-
-    Every storage file (those ``metadata.yaml`` lists, then any other ``*.mcap`` of the
-    directory in index order) is checked: a finished one is left as it is; one without its
-    footer is walked record by record up to the first truncated or corrupt record, renamed to
-    ``*.mcap.broken`` (nothing is deleted) and replaced by a valid MCAP holding the readable
-    messages; one that holds nothing (created just before the crash) is only renamed.
-    ``metadata.yaml`` is rewritten from what was found, ``custom_data`` from the files' ``reb``
-    metadata records.
-
-    Parameters
-    ----------
-    path : str or path-like
-        Bag directory.
-
-    Returns
-    -------
-    RecoveryReport
-        Counts per topic and file, and what was done.
-
-    Raises
-    ------
-    BagError
-        When the directory or its MCAP files are missing or unreadable.
-    """
-    path = Path(path)
-    if not path.is_dir():
-        raise BagError(f'Cannot recover the bag {str(path)!r}: it is not a directory.')
-    results: list[FileRecovery] = []
-    stats: list[tuple[str, int, int, int]] = []
-    topics: dict[str, list] = {}
-    custom: dict[str, str] = {}
-    for mcap_path in _bag_files(path):
-        if _is_empty_start(mcap_path):
-            broken = _free_name(mcap_path)
-            try:
-                os.replace(mcap_path, broken)
-            except OSError as exc:
-                message = f'Cannot move {str(mcap_path)!r} aside: {_oserror_text(exc)}.'
-                raise BagError(message) from None
-            results.append(FileRecovery(mcap_path, broken, False, {}, 0,
-                                        broken.stat().st_size, 'the file is empty', kept=False))
-            continue
-        scan = _summary_scan(mcap_path) or _scan_mcap(mcap_path)
-        broken = None if scan.complete else _rewrite(mcap_path, scan)
-        counts: dict[str, int] = {}
-        for cid in sorted(scan.channels):
-            channel = scan.channels[cid]
-            schema = scan.schemas.get(channel.schema_id)
-            n = scan.counts.get(cid, 0)
-            counts[channel.topic] = counts.get(channel.topic, 0) + n
-            entry = topics.setdefault(channel.topic, [schema.name if schema else '', 0])
-            entry[1] += n
-        for record in scan.metadata:
-            if record.name in (METADATA_NAME, STREAM_METADATA_NAME):
-                custom.update(record.metadata)
-        total = sum(counts.values())
-        stats.append((mcap_path.name, scan.first_ns, scan.last_ns, total))
-        results.append(FileRecovery(mcap_path, broken, scan.complete, counts, scan.valid_end,
-                                    scan.size - scan.valid_end, scan.reason))
-    kept = [r for r in results if r.kept]
-    if not kept:
-        message = f'Cannot recover the bag {str(path)!r}: none of its files holds any data.'
-        raise BagError(message)
-    info = bag_info(stats, {t: (v[0], v[1]) for t, v in topics.items()}, custom)
-    write_metadata_yaml(path, info)
-    message_counts: dict[str, int] = {}
-    for r in kept:
-        for topic, n in r.message_counts.items():
-            message_counts[topic] = message_counts.get(topic, 0) + n
-    broken_paths = [r.broken_path for r in results if r.broken_path is not None]
-    reasons = [r for r in results if r.reason]
-    if len(results) == 1:
-        reason = results[0].reason
-    else:
-        reason = '; '.join(f'{r.mcap_path.name}: {r.reason}' for r in reasons)
-    report = RecoveryReport(
-        path=path, mcap_path=kept[-1].mcap_path,
-        broken_path=broken_paths[-1] if broken_paths else None,
-        was_complete=all(r.was_complete for r in results), message_counts=message_counts,
-        bytes_valid=sum(r.bytes_valid for r in results),
-        bytes_dropped=sum(r.bytes_dropped for r in results), reason=reason,
-        files=tuple(results))
-    _LOG.info('Recovered %s: %d messages kept in %d file(s), %d bytes dropped (%s).', path,
-              report.message_count, len(kept), report.bytes_dropped, report.reason or 'complete')
-    return report
