@@ -10,6 +10,7 @@ import pytest
 
 from reb_ros.cli import analyze as verb
 from reb_ros.errors import BagError
+from reb_ros.io import RunMetadata
 
 FS = 10240.0
 SHAFT = 200.0 * 2.0 * math.pi / 60.0     # rad/s
@@ -35,7 +36,7 @@ def fake_bag(bpfo, duration=4.0, seed=3, spec_text='bearing: fake'):
     shaft = np.where(ts - t[0] < 0.1, 0.0, SHAFT)   # start-up dropped by the default skip
     return SimpleNamespace(sample_rate=FS, vibration_t=t, vibration=vib, cage_t=ts,
                            cage_speed=np.full(ts.size, 8.3), shaft_t=ts, shaft_speed=shaft,
-                           metadata={verb.SPEC_KEY: spec_text} if spec_text else {})
+                           run_metadata=RunMetadata(spec=spec_text or None))
 
 
 def parse(argv):
@@ -128,7 +129,7 @@ def test_real_spec_gives_the_er16k_frequencies(monkeypatch, capsys):
                         lambda path: fake_bag(11.97, duration=4.0, spec_text=text))
     assert verb.run(parse(['bag_dir', '--json'])) == 0
     out = json.loads(capsys.readouterr().out)
-    # Notes on the numerics: the ER16K raceways give BPFO 11.97 Hz, BPFI 18.03 Hz at 200 rpm.
+    # The kinematic frequencies of the ER16K geometry: BPFO 11.97 Hz, BPFI 18.03 Hz at 200 rpm.
     assert out['frequencies']['bpfo']['expected_hz'] == pytest.approx(11.97, abs=0.01)
     assert out['frequencies']['bpfi']['expected_hz'] == pytest.approx(18.03, abs=0.01)
     assert out['frequencies']['bpfo']['detected'] is True
@@ -161,7 +162,7 @@ def test_a_real_bag_end_to_end(tmp_path, capsys):
         ring_position=np.zeros((n, 3)), ring_tilt=np.tile([1.0, 0.0, 0.0, 0.0], (n, 1)),
         load_inner=np.zeros((n, z)), load_outer=np.zeros((n, z)), drive_torque=np.zeros(n))
     bag = tmp_path / 'bag'
-    metadata = {verb.SPEC_KEY: spec.dump_spec(spec.load_spec('er16k'))}
+    metadata = RunMetadata(spec=spec.dump_spec(spec.load_spec('er16k')))
     with io.BagWriter(bag, metadata=metadata, z=z) as writer:
         writer.write_block(block)
     assert cli.main(['analyze', str(bag), '--json']) == 0

@@ -107,6 +107,11 @@ def test_recover_makes_a_crashed_bag_readable(bag, tmp_path):
     info = reb('bag', 'info', str(crashed))
     assert info.returncode == 0 and 'NOT FINISHED' in info.stdout
     assert 'reb bag recover' in info.stdout
+    # The library says the bag is truncated and can be recovered; the CLI adds the command.
+    analyze = reb('analyze', str(crashed))
+    assert analyze.returncode == 1 and analyze.stderr.count('\n') == 1
+    assert 'rec_2.mcap is truncated' in analyze.stderr and 'can be recovered' in analyze.stderr
+    assert analyze.stderr.rstrip().endswith(f'Run: reb bag recover {crashed}')
 
     proc = reb('bag', 'recover', str(crashed))
     assert proc.returncode == 0, proc.stderr
@@ -119,6 +124,18 @@ def test_recover_makes_a_crashed_bag_readable(bag, tmp_path):
     assert 4 * 1024 <= n < 6 * 1024
     assert np.array_equal(recovered.vibration, cat(blocks, 'acceleration')[:n])
     assert recovered.metadata['reb.spec'] == SPEC_TEXT
+    assert recovered.run_metadata.spec == SPEC_TEXT
+    assert recovered.run_metadata.command_line == META['reb.command_line']
+
+
+def test_a_malformed_metadata_value_is_a_one_line_error(bag, tmp_path):
+    broken = tmp_path / 'rec'
+    shutil.copytree(bag[0], broken)
+    meta = broken / 'metadata.yaml'
+    meta.write_text(meta.read_text().replace("reb.z: '9'", 'reb.z: nine'))
+    proc = reb('bag', 'info', str(broken))
+    assert proc.returncode == 1 and proc.stderr.count('\n') == 1
+    assert "reb.z='nine' is not a count" in proc.stderr
 
 
 def test_errors_are_one_line_and_exit_1(tmp_path):

@@ -306,7 +306,7 @@ def analyze(
     data : object
         With ``sample_rate`` (Hz), ``vibration_t`` (n,) (s), ``vibration`` (n, 3) (m/s^2),
         ``cage_t``, ``cage_speed``, ``shaft_t``, ``shaft_speed`` (s, rad/s), e.g. the
-        ``BagData`` of :func:`reb_ros.io.bag.read_bag`.
+        ``BagData`` of :func:`reb_ros.io.read_bag`.
     fault_freqs : dict of str to float, optional
         Expected fault frequencies (Hz) by name (``shaft``, ``ftf``, ``bpfo``, ``bpfi``,
         ``bsf2`` ...); ``None`` for none (no peak search).

@@ -14,13 +14,11 @@ import argparse
 import json
 import math
 from pathlib import Path
+import shlex
 import sys
 from typing import Any
 
-from reb_ros.errors import BagError
-
-#: Metadata key of the bearing spec YAML text in a bag written by reb_ros.
-SPEC_KEY = 'reb.spec'
+from reb_ros.errors import BagError, BagTruncatedError
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -56,12 +54,21 @@ def read_data(path: str) -> Any:
     -------
     object
         ``BagData`` of :func:`reb_ros.io.read_bag`.
+
+    Raises
+    ------
+    BagError
+        When the bag cannot be read; for a truncated one the message ends with the command
+        that recovers it.
     """
     if not Path(path).exists():
         msg = f'The bag {path!r} does not exist.'
         raise BagError(msg) from None
     from reb_ros.io import read_bag
-    return read_bag(path)
+    try:
+        return read_bag(path)
+    except BagTruncatedError as exc:
+        raise BagError(f'{exc} Run: reb bag recover {shlex.quote(exc.path)}') from None
 
 
 def expected_frequencies(
@@ -73,7 +80,8 @@ def expected_frequencies(
     Parameters
     ----------
     data : object
-        With ``metadata`` (dict of str to str) holding the spec YAML under ``reb.spec``.
+        With ``run_metadata`` (:class:`~reb_ros.io.RunMetadata`) whose ``spec`` holds the
+        bearing spec YAML.
     shaft_speed : float
         Shaft angular speed (rad/s).
     origin : str
@@ -85,8 +93,7 @@ def expected_frequencies(
         ``bpfo``, ``bpfi``, ``bsf2``, ``ftf``, ``shaft`` (Hz); ``None`` when the bag carries no
         spec or the speed is unknown.
     """
-    metadata = getattr(data, 'metadata', None) or {}
-    text = metadata.get(SPEC_KEY)
+    text = data.run_metadata.spec
     if not text or not math.isfinite(shaft_speed):
         return None
     from reb_ros.spec import fault_frequencies, load_spec_text
@@ -112,12 +119,14 @@ def run(args: argparse.Namespace) -> int:
         (:class:`~reb_ros.errors.BagError` for an unreadable bag).
     """
     data = read_data(args.bag)
+    from reb_ros.io import RunMetadata
+    spec_key = RunMetadata.key('spec')
     skip = float(args.skip)
     t0 = float(data.vibration_t[0]) if len(data.vibration_t) else 0.0
     from reb_ros.analysis import analyze, mean_after, plot_report  # scipy: only when used
 
     shaft_speed = mean_after(data.shaft_t, data.shaft_speed, t0 + skip)
-    fault_freqs = expected_frequencies(data, shaft_speed, f'{args.bag} (metadata {SPEC_KEY})')
+    fault_freqs = expected_frequencies(data, shaft_speed, f'{args.bag} (metadata {spec_key})')
     report = analyze(data, fault_freqs, skip=skip, axis=args.axis)
     plot_path = None
     if args.plot:
@@ -131,7 +140,7 @@ def run(args: argparse.Namespace) -> int:
     else:
         print(f'Bag        {args.bag}')
         if fault_freqs is None:
-            print(f'(no bearing spec under metadata key {SPEC_KEY!r}: fault frequencies not '
+            print(f'(no bearing spec under metadata key {spec_key!r}: fault frequencies not '
                   'evaluated)')
         print(report.format_text())
         if plot_path:

@@ -64,18 +64,18 @@ def _size_text(size: int) -> str:
 def _print_info(summary: object) -> None:
     state = 'complete' if summary.complete else (
         f'NOT FINISHED (its writer died or is running; run: reb bag recover {summary.path})')
-    custom = summary.custom_data
+    run = summary.run_metadata
     rows = [
         ('bag', f'{summary.path}  [{state}]'),
         ('start', _start_text(summary.start_ns)),
         ('duration', f'{summary.duration_s:.6f} s'),
         ('messages', f'{summary.message_count} in {len(summary.files)} file(s)'),
         ('spec', summary.spec_name or '-'),
-        ('fidelity', custom.get('reb.fidelity', '-')),
-        ('command', custom.get('reb.command_line', '-')),
+        ('fidelity', run.fidelity or '-'),
+        ('command', run.command_line or '-'),
     ]
-    if 'reb.sample_rate_hz' in custom:
-        rows.append(('sample rate', f'{float(custom["reb.sample_rate_hz"]):g} Hz'))
+    if run.sample_rate_hz is not None:
+        rows.append(('sample rate', f'{run.sample_rate_hz:g} Hz'))
     for key, value in rows:
         print(f'{key + ":":<13}{value}')
     rates = summary.rates_hz
@@ -118,7 +118,7 @@ def run(args: argparse.Namespace) -> int:
     if args.bag_command == 'info':
         summary = describe_bag(args.bag)
         if args.spec:
-            text = summary.custom_data.get('reb.spec')
+            text = summary.run_metadata.spec
             if not text:
                 raise BagError(f'The bag {str(summary.path)!r} stores no bearing spec.')
             print(text, end='' if text.endswith('\n') else '\n')
