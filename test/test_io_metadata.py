@@ -72,12 +72,13 @@ def test_unknown_keys_are_kept_in_extra():
 
 
 @pytest.mark.parametrize('key, value, reason', [
-    ('reb.sample_rate_hz', 'abc', "not a sample rate: could not convert string to float: 'abc'"),
-    ('reb.sample_rate_hz', '-10', 'not a sample rate: it must be a positive finite number'),
+    ('reb.sample_rate_hz', 'abc', "not a rate in Hz: could not convert string to float: 'abc'"),
+    ('reb.kinematics_rate_hz', '-10', 'not a rate in Hz: it must be positive and finite'),
+    ('reb.sample_rate_hz', 'nan', 'not a rate in Hz: it must be positive and finite'),
     ('reb.z', 'nine', 'not a count: invalid literal for int'),
     ('reb.rows', '0', 'not a count: it must be an integer >= 1'),
     ('reb.t0_ns', '1.5', 'not an integer'),
-    ('reb.sweep.case', '[1, 2]', 'not a JSON object: it must be a JSON object'),
+    ('reb.sweep.case', '[1, 2]', 'not a JSON object: it holds a list'),
     ('reb.sweep.case', '{bad', 'not a JSON object: Expecting property name'),
 ])
 def test_a_malformed_value_names_the_key_the_value_and_the_reason(key, value, reason):
@@ -153,7 +154,7 @@ def test_a_malformed_value_in_a_bag_is_a_bag_error_of_the_readers(tmp_path):
     meta.write_text(meta.read_text().replace("reb.sample_rate_hz: '10240.0'",
                                              'reb.sample_rate_hz: abc'))
     for read in (read_bag, read_run_metadata, lambda p: describe_bag(p).run_metadata):
-        with pytest.raises(BagError, match=r"reb.sample_rate_hz='abc' is not a sample rate"):
+        with pytest.raises(BagError, match=r"reb.sample_rate_hz='abc' is not a rate in Hz"):
             read(path)
 
 

@@ -47,7 +47,7 @@ def _text(value: str) -> str:
 def _rate(value: str) -> float:
     rate = float(value)
     if not (math.isfinite(rate) and rate > 0):
-        raise ValueError('it must be a positive finite number (Hz)')
+        raise ValueError('it must be positive and finite')
     return rate
 
 
@@ -65,7 +65,7 @@ def _damage(value: str) -> tuple[str, ...]:
 def _case(value: str) -> dict[str, Any]:
     case = json.loads(value)
     if not isinstance(case, dict):
-        raise ValueError('it must be a JSON object')
+        raise ValueError(f'it holds a {type(case).__name__}')
     return case
 
 
@@ -78,7 +78,7 @@ _FORMAT: dict[str, Callable[[Any], str]] = {
     'text': str, 'rate': lambda v: repr(float(v)), 'count': lambda v: str(int(v)),
     'int': lambda v: str(int(v)), 'damage': ';'.join,
     'json': lambda v: json.dumps(v, sort_keys=True)}
-_WHAT = {'rate': 'a sample rate', 'count': 'a count', 'int': 'an integer',
+_WHAT = {'rate': 'a rate in Hz', 'count': 'a count', 'int': 'an integer',
          'json': 'a JSON object'}
 
 
