@@ -28,3 +28,18 @@ class BagError(RebError):
 
 class TopicError(RebError):
     """A topic tool cannot do what it was asked (bad type, value, field or timeout)."""
+
+
+class BagTruncatedError(BagError):
+    """
+    A bag's writer did not finish it (it died, or is still writing): the bag can be recovered.
+
+    Attributes
+    ----------
+    path : str
+        The bag directory.
+    """
+
+    def __init__(self, message: str, path: str = '') -> None:
+        super().__init__(message)
+        self.path = path
