@@ -346,10 +346,9 @@ def run_case(case: dict, out_dir: str) -> dict:
     attempt (no marker) is removed first. Errors of the case give a row with status
     ``failed`` and the message; the marker is written only for a finished bag.
     """
-    from .io import BagWriter
+    from .io import BagWriter, RunMetadata
     from .sim.loop import run_into
     from .sim.simulator import Simulator
-    from .spec import dump_spec
     from .spec.kinematics import fault_frequencies
 
     wall0 = time.monotonic()
@@ -368,18 +367,10 @@ def run_case(case: dict, out_dir: str) -> dict:
                    ftf_hz=ff.ftf_hz, bsf_hz=ff.bsf_hz)
         sim = Simulator(spec, config)
         n_total = int(round(case['duration'] * config.sample_rate))
-        metadata = {
-            'reb.spec': dump_spec(spec),
-            'reb.command_line': 'reb sweep',
-            'reb.fidelity': config.fidelity,
-            'reb.sample_rate_hz': repr(config.sample_rate),
-            'reb.sensor': config.sensor,
-            'reb.solver': sim.solver,
-            'reb.acceleration_filter': sim.acceleration_filter,
-            'reb.sweep.case': json.dumps({k: case[k] for k in (*CASE_KEYS, 'case_id')},
-                                         sort_keys=True),
-            'reb.sweep.label': row['label'],
-        }
+        metadata = RunMetadata.of(
+            sim, command_line='reb sweep', damage=[d.text() for d in config.defects],
+            sweep_case={k: case[k] for k in (*CASE_KEYS, 'case_id')},
+            sweep_label=row['label'])
         bag.parent.mkdir(parents=True, exist_ok=True)
 
         def on_block(done: int) -> None:

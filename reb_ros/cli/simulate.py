@@ -171,27 +171,21 @@ class Progress:
 
 def run(args: argparse.Namespace) -> int:
     """Run ``reb simulate``."""
-    from ..io import BagWriter
+    from ..io import BagWriter, RunMetadata
     from ..sim.loop import run_into
     from ..sim.simulator import Simulator
-    from ..spec import dump_spec, load_spec
+    from ..spec import load_spec
 
     args.spec = spec = load_spec(args.bearing)
     config = run_config(args)
     out = Path(args.out)
     sim = Simulator(spec, config)
     n_total = int(round(args.duration * config.sample_rate))
-    metadata = {
-        'reb.spec': dump_spec(spec),
-        'reb.command_line': shlex.join(['reb', 'simulate', *sys.argv[2:]])
-        if len(sys.argv) > 1 and sys.argv[1] == 'simulate' else shlex.join(sys.argv),
-        'reb.fidelity': config.fidelity,
-        'reb.sample_rate_hz': repr(config.sample_rate),
-        'reb.sensor': config.sensor,
-        'reb.damage': ';'.join(args.damage),
-        'reb.solver': sim.solver,
-        'reb.acceleration_filter': sim.acceleration_filter,
-    }
+    if len(sys.argv) > 1 and sys.argv[1] == 'simulate':
+        command_line = shlex.join(['reb', 'simulate', *sys.argv[2:]])
+    else:
+        command_line = shlex.join(sys.argv)
+    metadata = RunMetadata.of(sim, command_line=command_line, damage=args.damage)
     progress = Progress(args.duration, not args.quiet)
     wall0 = time.monotonic()
     done = 0

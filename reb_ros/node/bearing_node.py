@@ -375,24 +375,13 @@ class BearingNode(Node):
 
     # ------------------------------------------------------------------ recording
     def _open_bag(self) -> None:
-        from ..io import BagWriter
-        from ..spec import dump_spec
+        from ..io import BagWriter, RunMetadata
 
         s = self.settings
         path = P.bag_directory(s.record_dir, self.get_name())
-        metadata = {
-            'reb.spec': dump_spec(self.spec),
-            'reb.command_line': ' '.join(sys.argv),
-            'reb.fidelity': self.fidelity,
-            'reb.sample_rate_hz': repr(float(s.sample_rate_hz)),
-            'reb.sensor': s.sensor_body,
-            'reb.damage': ';'.join(s.damage),
-            'reb.node': self.get_fully_qualified_name(),
-            'reb.clock_mode': s.clock_mode,
-            'reb.version': __version__,
-            'reb.solver': self.sim.solver,
-            'reb.acceleration_filter': self.sim.acceleration_filter,
-        }
+        metadata = RunMetadata.of(
+            self.sim, command_line=' '.join(sys.argv), damage=s.damage,
+            node=self.get_fully_qualified_name(), clock_mode=s.clock_mode, version=__version__)
         split_bytes = int(round(s.record_split_size_mb * 1e6))
         try:
             self._writer = BagWriter(
