@@ -35,6 +35,14 @@ step actually used (it divides the sample interval), steps per second and real-t
 cache: the table says which; ``--cold`` gives each row an empty cache), and peak RSS. The
 ratio of each row's RTF to the bearing's ``full/rk4`` row is the before/after figure.
 
+A/B against another checkout (``--baseline DIR``): every timed row (full/imex, full/rk4,
+reduced; no references, no accuracy) runs ``--repeat`` times (default 3) in this checkout and
+with ``PYTHONPATH=DIR``, alternating new and baseline so that load from other processes hits
+both alike; the table gives each side's best and median RTF and the ratio of the bests
+(new / baseline), and the build and first-call (JIT) times of each side's first run
+(``--cold`` makes those the cold compile).
+``--duration 1 --skip 0.2 --baseline ../base --rows full/imex`` is a quick A/B.
+
 Run: ``PYTHONPATH=. /tmp/dev/bin/python bench/bench_speed.py [--duration 2] [--skip 0.3]
 [--bearings er16k] [--json]``. The default (3 bearings, 2 s each, RK4 references at
 2.5e-7 s) takes long; ``--duration 0.5 --bearings er16k`` is a quick check.
@@ -59,6 +67,7 @@ BLOCK = 1024
 FAMILY = 'bpfo'
 DEFECT = ('outer', 0.0847, 0.13e-3)
 DEFAULT_BEARINGS = ('er16k', 'nj305', 'skf61912')
+TIMED_ROWS = ('full/imex', 'full/rk4', 'reduced')
 
 
 def operating_point(name: str, spec) -> tuple[float, float, float]:
@@ -116,6 +125,7 @@ def run_row(job: dict) -> dict:
     t0 = time.perf_counter()
     from numba.core import config as numba_config
 
+    import reb_ros
     from reb_ros.model.build import Defect
     from reb_ros.sim.simulator import RunConfig, Simulator, constant
     from reb_ros.spec import load_spec
@@ -178,12 +188,15 @@ def run_row(job: dict) -> dict:
         # Linux reports ru_maxrss in KiB.
         'peak_rss_mb': resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0,
         'speed_rpm': rpm, 'load_n': [radial, axial],
+        'reb_ros': os.path.dirname(os.path.dirname(os.path.abspath(reb_ros.__file__))),
     }
 
 
-def _child(job: dict, cold: bool, timeout: float | None) -> dict:
-    """Run one row in a child process; return its result or an ``error`` entry."""
+def _child(job: dict, cold: bool, timeout: float | None, pythonpath: str | None = None) -> dict:
+    """Run one row in a child process (reb_ros from ``pythonpath`` if given); return its result."""
     env = dict(os.environ)
+    if pythonpath is not None:
+        env['PYTHONPATH'] = pythonpath
     tmp = None
     if cold:
         tmp = tempfile.TemporaryDirectory(prefix='reb_bench_speed_numba_')
@@ -332,6 +345,88 @@ def measure(args: argparse.Namespace) -> dict:
     }
 
 
+def checkout_of_this_script() -> str:
+    """Return the checkout this script belongs to (its reb_ros is the new side of an A/B)."""
+    return os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+
+
+def measure_ab(args: argparse.Namespace) -> dict:
+    """Run every timed row in this checkout and in ``args.baseline``, alternately; best of N."""
+    import statistics
+
+    sides = {'new': checkout_of_this_script(), 'baseline': os.path.abspath(args.baseline)}
+    rows, notes = [], []
+    with tempfile.TemporaryDirectory(prefix='reb_bench_speed_ab_') as tmp:
+        for name in args.bearings.split(','):
+            jobs, skipped = plan(name, args)
+            notes += skipped
+            for k, job in enumerate(j for j in jobs if j['row'] in TIMED_ROWS):
+                job = {key: v for key, v in job.items() if key != 'ref'}
+                runs = {side: [] for side in sides}
+                for rep in range(args.repeat):
+                    for side, path in sides.items():
+                        job['out'] = os.path.join(tmp, f'{name}-{k}-{side}.npz')
+                        if not args.json:
+                            print(f'  running {name} {job["row"]} ({side}, {rep + 1} of '
+                                  f'{args.repeat}) ...', file=sys.stderr, flush=True)
+                        runs[side].append(_child(job, args.cold, args.row_timeout, path))
+                row = {'bearing': name, 'row': job['row'], 'step_max_s': job['step']}
+                for side, results in runs.items():
+                    bad = [r['error'] for r in results if 'error' in r]
+                    if bad:
+                        row[f'{side}_error'] = bad[0]
+                        continue
+                    rtfs = [r['rtf'] for r in results]
+                    first = results[0]
+                    row[side] = {'rtf_best': max(rtfs), 'rtf_median': statistics.median(rtfs),
+                                 'rtfs': rtfs, 'step_s': first['step_s'],
+                                 'build_s': first['build_s'],
+                                 'first_call_s': first['first_call_s'],
+                                 'jit_source': first['jit_source'], 'reb_ros': first['reb_ros']}
+                if 'new' in row and 'baseline' in row:
+                    row['ratio'] = row['new']['rtf_best'] / row['baseline']['rtf_best']
+                rows.append(row)
+    return {
+        'bench': 'bench_speed_ab', 'duration_s': args.duration, 'repeat': args.repeat,
+        'cold': args.cold, 'sides': sides, 'rows': rows, 'notes': notes,
+        'python': sys.executable,
+        'machine': f'{platform.machine()} {platform.processor()}'.strip(),
+        'cpus': os.cpu_count(), 'command': shlex.join([sys.executable, *sys.argv]),
+    }
+
+
+def table_ab(res: dict) -> str:
+    """Format an A/B result (``--baseline``) as a text table."""
+    head = (f'{"bearing":<9} {"row":<10} {"step s":>9} {"RTF new":>8} {"RTF base":>8} '
+            f'{"new/base":>8} {"med new":>8} {"med base":>8} {"build s":>13} '
+            f'{"JIT s":>13} {"JIT from":<8}')
+    cold = ' (cold cache each run)' if res['cold'] else ''
+    lines = [
+        f'bench_speed A/B: {res["duration_s"]:g} s simulated per run, best of '
+        f'{res["repeat"]} alternating runs per side{cold}',
+        f'  new:      {res["sides"]["new"]}', f'  baseline: {res["sides"]["baseline"]}',
+        head, '-' * len(head)]
+    for r in res['rows']:
+        errs = [f'{side}: {r[f"{side}_error"]}' for side in ('new', 'baseline')
+                if f'{side}_error' in r]
+        if errs:
+            lines.append(f'{r["bearing"]:<9} {r["row"]:<10} FAILED: ' + '; '.join(errs))
+            continue
+        n, b = r['new'], r['baseline']
+        lines.append(
+            f'{r["bearing"]:<9} {r["row"]:<10} {n["step_s"]:>9.3e} {n["rtf_best"]:>8.4f} '
+            f'{b["rtf_best"]:>8.4f} {r["ratio"]:>8.4f} {n["rtf_median"]:>8.4f} '
+            f'{b["rtf_median"]:>8.4f} {n["build_s"]:>6.2f}/{b["build_s"]:<6.2f} '
+            f'{n["first_call_s"]:>6.2f}/{b["first_call_s"]:<6.2f} '
+            f'{n["jit_source"]}/{b["jit_source"]}')
+    lines += ['', 'RTF: best over the runs (simulated s per wall s, JIT excluded); new/base: '
+                  'ratio of the bests; med: medians; build and JIT s: new/baseline, first run '
+                  'of each side.']
+    if res['notes']:
+        lines += ['', 'Notes:', *(f'  {n}' for n in res['notes'])]
+    return '\n'.join(lines)
+
+
 def _fmt(v: float | None, spec: str, scale: float = 1.0) -> str:
     if v is None or not isinstance(v, (int, float)) or not math.isfinite(v):
         return 'n/a'
@@ -436,6 +531,11 @@ def main(argv: list[str] | None = None) -> int:
                         help='give every row an empty numba cache (times the cold compile)')
     parser.add_argument('--row-timeout', type=float, default=None,
                         help='wall-clock limit of one row (s); default none')
+    parser.add_argument('--baseline', metavar='DIR', default=None,
+                        help='A/B: also run every timed row with PYTHONPATH=DIR (a checkout '
+                             'of reb_ros), alternating with this one; no accuracy figures')
+    parser.add_argument('--repeat', type=int, default=3,
+                        help='runs per side with --baseline; the best RTF counts (default 3)')
     parser.add_argument('--json', action='store_true', help='print only the JSON line')
     parser.add_argument('--row', help=argparse.SUPPRESS)
     args = parser.parse_args(argv)
@@ -460,6 +560,17 @@ def main(argv: list[str] | None = None) -> int:
     bad = [r for r in rows if r not in ('full/imex', 'full/rk4', 'reduced')]
     if bad:
         parser.error(f'unknown row(s) {bad}; rows are full/imex, full/rk4, reduced')
+    if args.baseline is not None:
+        if not os.path.isdir(os.path.join(args.baseline, 'reb_ros')):
+            parser.error(f'--baseline={args.baseline!r} has no reb_ros package; give the root '
+                         f'of a checkout.')
+        if args.repeat < 1:
+            parser.error(f'--repeat={args.repeat!r} must be at least 1.')
+        result = measure_ab(args)
+        if not args.json:
+            print(table_ab(result))
+        print(json.dumps(result, sort_keys=True, default=float))
+        return 0
     result = measure(args)
     if not args.json:
         print(table(result))

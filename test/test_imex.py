@@ -18,6 +18,7 @@ import pytest
 from reb_ros.errors import IntegrationError, ModelError
 from reb_ros.kernels import layout as L
 from reb_ros.kernels.imex import _energy, solve_ball
+from reb_ros.kernels.state import imex_work
 from reb_ros.model.build import Defect, build
 from reb_ros.model.initial import initial_state
 from reb_ros.sim.simulator import RunConfig, Simulator, constant, resolve_method
@@ -51,10 +52,9 @@ def random_table(rng, v_ref, open_second=False):
 
 
 def energy(tc, x, b, h, hess=True):
-    g, hm = np.zeros(6), np.zeros((6, 6))
-    fc, lin = np.zeros((2, 4)), np.zeros((2, 8))
-    e = _energy(tc, 0, 2, R_BALL, x, b, M_BALL, I_BALL, h, g, hm, fc, lin, 1 if hess else 0)
-    return e, g, np.triu(hm) + np.triu(hm, 1).T, fc
+    wk = imex_work(1, 1, 2)
+    e = _energy(tc, 0, 2, R_BALL, x, b, M_BALL, I_BALL, h, wk, 1 if hess else 0)
+    return e, wk.g6, np.triu(wk.hm) + np.triu(wk.hm, 1).T, wk.fc
 
 
 def ball_residual(tc, x, b, h):
@@ -101,10 +101,9 @@ def test_solve_satisfies_backward_euler_however_stiff_the_traction(v_ref, open_s
     h = 5e-6
     b = rng.normal(size=6) * 0.05
     x = b.copy()
-    g, hm, dx, xt = np.zeros(6), np.zeros((6, 6)), np.zeros(6), np.zeros(6)
-    fc, lin = np.zeros((2, 4)), np.zeros((2, 8))
-    its = solve_ball(tc, 0, 2, R_BALL, b, x, M_BALL, I_BALL, h, g, hm, fc, lin, dx, xt,
-                     0.03 * v_ref)
+    wk = imex_work(1, 1, 2)
+    its = solve_ball(tc, 0, 2, R_BALL, b, x, M_BALL, I_BALL, h, wk, 0.03 * v_ref)
+    fc = wk.fc
     assert its <= 60
     res = ball_residual(tc, x, b, h)
     # Residual against the size of one impulse (the normal force alone is ~ h * 100 N).
@@ -146,7 +145,7 @@ def test_implicit_traction_conserves_linear_momentum():
         assert np.abs(momentum() - p0).max() < 1e-9 * scale
     # The contacts carried load and traction acted (the balls were spun up from rest).
     assert max(loads) > 50.0
-    assert sim.newton[0] > 0
+    assert sim.counters.newton_iterations > 0
 
 
 @pytest.mark.parametrize('name, defects, bound', [
@@ -160,10 +159,11 @@ def test_newton_start_follows_the_better_predictor(name, defects, bound):
     sim = Simulator(load_spec(name), RunConfig(defects=defects))
     assert sim.method == 'imex'
     sim.advance(4096)
-    per_step = sim.newton[0] / (4096 * sim.n_sub)
-    print(f'{name}: {per_step:.2f} Newton iterations per step, largest solve {sim.newton[1]:g}')
+    per_step = sim.counters.newton_iterations / (4096 * sim.n_sub)
+    print(f'{name}: {per_step:.2f} Newton iterations per step, largest solve '
+          f'{sim.counters.newton_max:g}')
     assert per_step < bound
-    assert sim.newton[2] == 0          # every solve converged
+    assert sim.counters.newton_unconverged == 0          # every solve converged
 
 
 def test_imex_reproduces_rk4_on_the_same_traction():

@@ -5,7 +5,8 @@ import pathlib
 
 import reb_ros
 
-KERNEL_IMPORTS = {'math', 'numpy', 'numba', '__future__'}
+# typing: the NamedTuples of kernels/state.py that group the kernels' arguments.
+KERNEL_IMPORTS = {'math', 'numpy', 'numba', 'typing', '__future__'}
 
 
 JIT_SETUP_IMPORTS = {'hashlib', 'os', 'pathlib'}

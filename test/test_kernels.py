@@ -20,6 +20,7 @@ import pytest
 from reb_ros.kernels import layout as L
 from reb_ros.kernels.damage import spall_profile
 from reb_ros.kernels.rhs import traction_coefficient
+from reb_ros.kernels.state import Commands, scratch
 from reb_ros.kernels.stepper import evaluate
 from reb_ros.model import hertz
 from reb_ros.model.build import Defect, build
@@ -73,12 +74,11 @@ class OneBall:
             self.y[o:o + 3] = (rho_mid * math.cos(phi), rho_mid * math.sin(phi), 0.0)
         self.sp_t, self.sp_v = np.zeros(1), np.zeros((1, 1))
         self.ld_t, self.ld_v = np.zeros(1), np.zeros((1, 6))
-        self.vimp = np.zeros((2, 3 * z))
-        self.vimp[0] = SPEC.damping.impact_velocity_floor
-        self.vimp[1] = 1.0
+        self.vimp = np.zeros((L.N_VI, L.n_contacts(z)))
+        self.vimp[L.VI_V] = SPEC.damping.impact_velocity_floor
+        self.vimp[L.VI_OPEN] = 1.0
         self.diag = np.zeros(L.n_diag(z))
-        self.work = (np.zeros((nbody, 3, 3)), np.zeros((nbody, 3)), np.zeros((nbody, 3)),
-                     np.zeros((nbody, 3)))
+        self.work = scratch(nbody, self.vimp, self.diag)
 
     def contact(self, rho, axial=0.0, v_radial=0.0):
         """Return (delta_i, q_i, delta_o, q_o) of ball 0 at (rho, 0, axial) moving along +x."""
@@ -88,8 +88,8 @@ class OneBall:
         y[o + L.S_V] = v_radial
         dy = np.zeros_like(y)
         m = self.model
-        evaluate(0.0, y, dy, m.par, m.mass, m.inertia, m.kh, m.ch, m.dmg, self.sp_t,
-                 self.sp_v, self.ld_t, self.ld_v, self.vimp, self.diag, *self.work)
+        evaluate(0.0, y, dy, m.arrays(), Commands(self.sp_t, self.sp_v, self.ld_t, self.ld_v),
+                 self.work)
         z = self.z
         d = self.diag
         return d[0], d[6 * z], d[z], d[7 * z]

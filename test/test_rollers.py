@@ -23,6 +23,7 @@ from scipy.optimize import brentq
 from reb_ros.errors import SpecError
 from reb_ros.kernels import layout as L
 from reb_ros.kernels.roller import R_TA, traction_eq6
+from reb_ros.kernels.state import Commands, scratch
 from reb_ros.kernels.stepper import evaluate
 from reb_ros.model.build import build
 from reb_ros.model.initial import initial_state
@@ -45,20 +46,16 @@ class Kernel:
         self.m = model
         z = model.z
         nb = 3 + z
-        self.rot = np.zeros((nb, 3, 3))
-        self.frc = np.zeros((nb, 3))
-        self.mom = np.zeros((nb, 3))
-        self.wg = np.zeros((nb, 3))
-        self.vimp = np.full((2, L.n_contacts(z, model.n_race)), 0.5)
+        self.vimp = np.full((L.N_VI, L.n_contacts(z, model.n_race)), 0.5)
         self.diag = np.zeros(L.n_diag(z, model.n_race))
+        self.work = scratch(nb, self.vimp, self.diag)
 
     def __call__(self, y, force=(0.0, 0.0, 0.0), par=None):
         m = self.m
         dy = np.zeros_like(y)
         ld_v = np.array([[*force, 0.0, 0.0, 0.0]])
-        evaluate(0.0, y.copy(), dy, m.par if par is None else par, m.mass, m.inertia, m.kh,
-                 m.ch, m.dmg, np.zeros(1), np.zeros((1, 1)), np.zeros(1), ld_v, self.vimp,
-                 self.diag, self.rot, self.frc, self.mom, self.wg)
+        evaluate(0.0, y.copy(), dy, m.arrays(par),
+                 Commands(np.zeros(1), np.zeros((1, 1)), np.zeros(1), ld_v), self.work)
         return dy
 
 
@@ -143,8 +140,8 @@ def test_laminae_follow_a_tilted_raceway():
     d_k = delta0 + s_k * theta
     # Per lamina (w_k / L) K_L d^(10/9) = K_L d^(10/9) / n, palmgren_load(d, L) = K_L d^(10/9).
     q_k = palmgren_load(d_k, length) / n_lam
-    f_rho = float(kern.frc[L.B_BALL0 + j] @ e_rho)
-    m_t = float(kern.mom[L.B_BALL0 + j] @ t)
+    f_rho = float(kern.work.frc[L.B_BALL0 + j] @ e_rho)
+    m_t = float(kern.work.mom[L.B_BALL0 + j] @ t)
     assert f_rho == pytest.approx(np.sum(q_k), rel=1e-3)
     # The raceway pushes the roller outward (+e_rho) at s_k: moment s_k e_z x q e_rho = s_k q t.
     assert m_t == pytest.approx(np.sum(q_k * s_k), rel=2e-3)
@@ -296,7 +293,7 @@ def test_tapered_radial_load_induces_the_cone_thrust(force):
     kern = Kernel(model)
     kern(y, (0.0, -force, 0.0), par=_no_damping(model))
     z = model.z
-    f_axial = -kern.frc[L.B_IN, 2]                     # what holds the inner ring axially
+    f_axial = -kern.work.frc[L.B_IN, 2]                     # what holds the inner ring axially
     u, f_a, cup = _tapered_quasi_static(spec, force)
     assert -y[L.B_IN * L.NB + 1] == pytest.approx(u, rel=0.02)
     assert f_axial == pytest.approx(-f_a, rel=0.02)
@@ -305,7 +302,7 @@ def test_tapered_radial_load_induces_the_cone_thrust(force):
     y_factor = 0.4 / math.tan(spec.contact_angle)
     assert f_axial == pytest.approx(0.5 * force / y_factor, rel=0.02)
     # Rollers are in equilibrium (the held ring carries the thrust, not the rollers).
-    assert np.abs(kern.frc[L.B_BALL0:L.B_BALL0 + z]).max() < 1e-3 * force
+    assert np.abs(kern.work.frc[L.B_BALL0:L.B_BALL0 + z]).max() < 1e-3 * force
 
 
 SPHERICAL = """
@@ -346,7 +343,7 @@ def test_spherical_raceways_load_the_barrel_in_its_middle():
     q_k = palmgren_load(d_k, re_.length) / n_lam
     # Each lamina pushes along its own normal -p_k / |p_k|: radial part rho / |p_k|.
     f_expected = float(np.sum(q_k * rho / dist))
-    f_rho = -float(kern.frc[L.B_BALL0] @ e_rho)
+    f_rho = -float(kern.work.frc[L.B_BALL0] @ e_rho)
     assert f_rho == pytest.approx(f_expected, rel=1e-3)
     assert kern.diag[0] < 0.0                           # inner contact open
     # The inner torus (profile radius r_g about (d_i / 2 + r_g, 0)) carries the converse.
@@ -359,7 +356,7 @@ def test_spherical_raceways_load_the_barrel_in_its_middle():
     d_k = r_k * np.sqrt(1.0 - (s_k / dist) ** 2) - (r_g - dist)
     q_k = palmgren_load(d_k, re_.length) / n_lam
     f_expected = float(np.sum(q_k * (centre - rho) / dist))
-    assert float(kern.frc[L.B_BALL0] @ e_rho) == pytest.approx(f_expected, rel=1e-3)
+    assert float(kern.work.frc[L.B_BALL0] @ e_rho) == pytest.approx(f_expected, rel=1e-3)
 
 
 def test_spherical_bearing_runs_at_its_kinematic_cage_speed():
@@ -427,8 +424,8 @@ def test_a_logarithmic_crown_relieves_the_edge_of_a_tilted_roller():
                                                              *(math.sin(theta / 2) * t)]
         kern = Kernel(model)
         kern(y, par=_no_damping(model))
-        loads[crown] = (float(kern.frc[L.B_BALL0] @ e_rho),
-                        float(kern.mom[L.B_BALL0] @ t))
+        loads[crown] = (float(kern.work.frc[L.B_BALL0] @ e_rho),
+                        float(kern.work.mom[L.B_BALL0] @ t))
     length, n_lam = 10e-3, 10
     s_k = -0.5 * length + (np.arange(n_lam) + 0.5) * length / n_lam
     drop = 5e-6 * np.log(1 / (1 - 0.99 * (2 * s_k / length) ** 2)) / math.log(1 / 0.01)

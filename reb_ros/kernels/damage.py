@@ -59,3 +59,19 @@ def ball_damage(dmg, ndmg, j, ux, uy, uz):
             c = min(1.0, max(-1.0, c))
             h += spall_profile(math.acos(c), dmg[k, DM_HALF], dmg[k, DM_DEPTH])
     return h
+
+
+@jit
+def element_damage(dmg, ndmg, j, theta):
+    """
+    Depth of the defects of rolling element j at azimuth theta about its axis (m).
+
+    For a roller (its axis the body z axis) and the reduced model's ball (spin about an axis
+    parallel to z): the defect's DM_POS is its azimuth in the element frame.
+    """
+    h = 0.0
+    for k in range(ndmg):
+        if int(dmg[k, DM_SITE]) == SITE_BALL and int(dmg[k, DM_BALL]) == j:
+            h += spall_profile(wrap_angle(theta - dmg[k, DM_POS]), dmg[k, DM_HALF],
+                               dmg[k, DM_DEPTH])
+    return h

@@ -4,7 +4,7 @@ IMEX stepper of the full model: leapfrog, with the ball-race contacts implicit p
 Explicit leapfrog (kick-drift-kick velocity Verlet) for every force except the ball-race
 contacts (normal force with its eq. 1 damper, traction), which are implicit per ball.
 
-Why (NOTES-NUMERICS, measured on this model, see README *Integrator and speed*): the stiffest
+Why (measured on this model, README *Integrator and speed*): the stiffest
 element of the model is the traction law, whose slip-relaxation eigenvalue grows as 1 / v_ref.
 With RK4 the reference slip of eq. 5 had to be floored at 0.02 m/s and the step held at 1 us.
 Here each ball's race contacts (eq. 5 traction with its drilling moment, and the normal force
@@ -46,7 +46,21 @@ from .layout import (
     B_BALL0,
     B_IN,
     B_OUT,
+    DG_TAU,
+    FC_F,
+    FC_MS,
+    INFO_ROWS,
+    INFO_STATUS,
+    INFO_TIME,
+    INFO_WHERE,
+    LIN_CN,
+    LIN_G,
+    LIN_SPIN,
+    N_TP,
     NB,
+    NW_ITER,
+    NW_MAX,
+    NW_UNCONV,
     P_D,
     P_DEFER,
     P_DRIVE,
@@ -77,8 +91,13 @@ from .layout import (
     TC_UN,
     TC_VR,
     TC_WN,
+    TP_F1,
+    TP_F2,
+    TP_F3,
+    TP_QUAD,
 )
-from .rhs import body_count, interp_pl, rhs
+from .bodies import body_count, interp_pl
+from .rhs import rhs
 from .stepper import (
     STATUS_NONFINITE,
     STATUS_OK,
@@ -128,7 +147,7 @@ def _contact_terms(tc, j, c, r_ball, x, h, g, hm, lin, hess):
     g[2] += h * fn * nz
     if hess > 0:
         if hess == 1:
-            lin[c, 7] = cn_act
+            lin[c, LIN_CN] = cn_act
         else:
             cn_act = cn
         hc = h * cn_act
@@ -141,8 +160,9 @@ def _contact_terms(tc, j, c, r_ball, x, h, g, hm, lin, hess):
     q = tc[j, c, TC_Q]
     if q <= 0.0:
         if hess == 1:
-            for k in range(7):
-                lin[c, k] = 0.0
+            for k in range(6):
+                lin[c, LIN_G + k] = 0.0
+            lin[c, LIN_SPIN] = 0.0
         return energy, fx, fy, fz, 0.0
     rx, ry, rz = r_ball * nx, r_ball * ny, r_ball * nz
     # Slip s = P (v + w x r - u).
@@ -207,9 +227,9 @@ def _contact_terms(tc, j, c, r_ball, x, h, g, hm, lin, hess):
         g12 = fps * p12 + d * uy * uz
         g22 = fps * p22 + d * uz * uz
         if hess == 1:
-            lin[c, 0], lin[c, 1], lin[c, 2] = g00, g01, g02
-            lin[c, 3], lin[c, 4], lin[c, 5] = g11, g12, g22
-            lin[c, 6] = spin_k
+            lin[c, LIN_G], lin[c, LIN_G + 1], lin[c, LIN_G + 2] = g00, g01, g02
+            lin[c, LIN_G + 3], lin[c, LIN_G + 4], lin[c, LIN_G + 5] = g11, g12, g22
+            lin[c, LIN_SPIN] = spin_k
         hm[0, 0] += h * g00
         hm[0, 1] += h * g01
         hm[0, 2] += h * g02
@@ -242,13 +262,14 @@ def _contact_terms(tc, j, c, r_ball, x, h, g, hm, lin, hess):
 
 
 @jit
-def _energy(tc, j, nslot, r_ball, x, b, m, inert, h, g, hm, fc, lin, hess):
+def _energy(tc, j, nslot, r_ball, x, b, m, inert, h, wk, hess):
     """
-    Return E at x, with its gradient (g) and Hessian (hm, upper triangle).
+    Return E at x, with its gradient (wk.g6) and Hessian (wk.hm, upper triangle).
 
-    hess as in _contact_terms; fc[c] gets contact c's force on the ball and drilling moment
-    (fx, fy, fz, m_spin), 0 if open.
+    hess as in _contact_terms; wk.fc[c] gets contact c's force on the ball and drilling
+    moment (layout.FC_*), 0 if open.
     """
+    g, hm, fc, lin = wk.g6, wk.hm, wk.fc, wk.lin
     e = 0.0
     for k in range(3):
         dv = x[k] - b[k]
@@ -265,9 +286,9 @@ def _energy(tc, j, nslot, r_ball, x, b, m, inert, h, g, hm, fc, lin, hess):
         if tc[j, c, TC_EL] > 0.0:
             ec, fx, fy, fz, ms = _contact_terms(tc, j, c, r_ball, x, h, g, hm, lin, hess)
             e += ec
-            fc[c, 0], fc[c, 1], fc[c, 2], fc[c, 3] = fx, fy, fz, ms
+            fc[c, FC_F], fc[c, FC_F + 1], fc[c, FC_F + 2], fc[c, FC_MS] = fx, fy, fz, ms
         else:
-            fc[c, 0], fc[c, 1], fc[c, 2], fc[c, 3] = 0.0, 0.0, 0.0, 0.0
+            fc[c, FC_F], fc[c, FC_F + 1], fc[c, FC_F + 2], fc[c, FC_MS] = 0.0, 0.0, 0.0, 0.0
     return e
 
 
@@ -311,62 +332,13 @@ def _linear_update(tc, j, nslot, r_ball, fc, lin, dx):
         ux = dx[0] + dx[4] * rz - dx[5] * ry
         uy = dx[1] + dx[5] * rx - dx[3] * rz
         uz = dx[2] + dx[3] * ry - dx[4] * rx
-        dn = (dx[0] * nx + dx[1] * ny + dx[2] * nz) * lin[c, 7]
-        fc[c, 0] -= lin[c, 0] * ux + lin[c, 1] * uy + lin[c, 2] * uz + dn * nx
-        fc[c, 1] -= lin[c, 1] * ux + lin[c, 3] * uy + lin[c, 4] * uz + dn * ny
-        fc[c, 2] -= lin[c, 2] * ux + lin[c, 4] * uy + lin[c, 5] * uz + dn * nz
-        fc[c, 3] -= lin[c, 6] * (dx[3] * nx + dx[4] * ny + dx[5] * nz)
-
-
-@jit
-def solve_ball(tc, j, nslot, r_ball, b, x, m, inert, h, g, hm, fc, lin, dx, xt, tol):
-    """
-    Minimise E for ball j from the start x; return the Newton iterations used.
-
-    MAX_NEWTON + 1 if not converged. A Newton step that does not lower E enough (it overshoots a
-    near-Coulomb law from a large slip) is replaced by the majorise-minimise step, which
-    always lowers E. The last Newton step, once below tol (a few hundredths of v_ref), is
-    taken on the linearised forces: x becomes x + dx and fc the linearised contact forces
-    there, which satisfy the linearised backward-Euler equation exactly. The caller kicks the
-    ball and the rings with fc, so the two impulses are equal and opposite.
-    """
-    e = _energy(tc, j, nslot, r_ball, x, b, m, inert, h, g, hm, fc, lin, 1)
-    for it in range(MAX_NEWTON):
-        _cholesky_solve(hm, g, dx)
-        slope = 0.0
-        step = 0.0
-        for k in range(6):
-            slope += g[k] * dx[k]
-            step = max(step, abs(dx[k]) * (1.0 if k < 3 else r_ball))
-        if step < tol:
-            _linear_update(tc, j, nslot, r_ball, fc, lin, dx)
-            for k in range(6):
-                x[k] += dx[k]
-            return it + 1
-        for k in range(6):
-            xt[k] = x[k] + dx[k]
-        e_new = _energy(tc, j, nslot, r_ball, xt, b, m, inert, h, g, hm, fc, lin, 1)
-        if e_new > e + 1e-4 * slope:
-            _energy(tc, j, nslot, r_ball, x, b, m, inert, h, g, hm, fc, lin, 2)
-            _cholesky_solve(hm, g, dx)
-            alpha = 1.0
-            for _ in range(30):             # a safeguard: the full step lowers E already
-                for k in range(6):
-                    xt[k] = x[k] + alpha * dx[k]
-                e_new = _energy(tc, j, nslot, r_ball, xt, b, m, inert, h, g, hm, fc, lin, 1)
-                if e_new <= e:
-                    break
-                alpha *= 0.5
-        for k in range(6):
-            x[k] = xt[k]
-        e = e_new
-    return MAX_NEWTON + 1
-
-
-@jit
-def _extrapolated(tprev, j, k):
-    """Component k of ball j's contact force and moment, extrapolated: 3 F1 - 3 F2 + F3."""
-    return 3.0 * (tprev[j, k] - tprev[j, 6 + k]) + tprev[j, 12 + k]
+        dn = (dx[0] * nx + dx[1] * ny + dx[2] * nz) * lin[c, LIN_CN]
+        g00, g01, g02 = lin[c, LIN_G], lin[c, LIN_G + 1], lin[c, LIN_G + 2]
+        g11, g12, g22 = lin[c, LIN_G + 3], lin[c, LIN_G + 4], lin[c, LIN_G + 5]
+        fc[c, FC_F] -= g00 * ux + g01 * uy + g02 * uz + dn * nx
+        fc[c, FC_F + 1] -= g01 * ux + g11 * uy + g12 * uz + dn * ny
+        fc[c, FC_F + 2] -= g02 * ux + g12 * uy + g22 * uz + dn * nz
+        fc[c, FC_MS] -= lin[c, LIN_SPIN] * (dx[3] * nx + dx[4] * ny + dx[5] * nz)
 
 
 @jit
@@ -389,144 +361,214 @@ def _quat_advance(y, o, w1, w2, w3, h):
 
 
 @jit
-def _kick(t, t_vel, y, dy, ysave, hk, hpred, par, mass, inertia, kh, ch, dmg, sp_t, sp_v,
-          ld_t, ld_v, vimp, diag, rot, frc, mom, wg, tc, tprev, b6, x6, g6, hm, fc, lin, dx,
-          xt, stats):
+def solve_ball(tc, j, nslot, r_ball, b, x, m, inert, h, wk, tol):
     """
-    Evaluate the forces at the positions in y and kick every velocity by hk.
+    Minimise E for ball j from the start x; return the Newton iterations used.
 
-    Forces at the positions in y (velocities as they are), then a kick of length hk: every
-    body's velocity gets hk times its explicit acceleration, the balls' with their traction
-    solved implicitly and the reactions on rings and cage. dy holds the kick accelerations.
-    t_vel: the time the kicked velocities belong to (the imposed shaft speed is taken there).
-    hpred > 0: the forces see every velocity predicted to time t, v + hpred a with a the last
-    kick's acceleration (in dy; ysave keeps the velocities meanwhile), so that the eq. 1
-    dampers, the ring surface speeds of the contacts and the other velocity-dependent forces
-    lag by O(h^2) instead of half a step.
+    tc : (z, n_race, N_TC) traction table; nslot its race contacts per ball; b, x : (6,)
+    explicit kick and start (v m/s, w rad/s, bearing frame); m (kg), inert (kg m^2); h the
+    kick (s); wk : state.ImexWork (g6, hm, fc, lin, dx, xt used); tol (m/s).
+    MAX_NEWTON + 1 if not converged. A Newton step that does not lower E enough (it overshoots a
+    near-Coulomb law from a large slip) is replaced by the majorise-minimise step, which
+    always lowers E. The last Newton step, once below tol (a few hundredths of v_ref), is
+    taken on the linearised forces: x becomes x + dx and fc the linearised contact forces
+    there, which satisfy the linearised backward-Euler equation exactly. The caller kicks the
+    ball and the rings with fc, so the two impulses are equal and opposite.
     """
-    nbody = body_count(par)
-    if hpred > 0.0:
-        for b in range(nbody):
-            o = b * NB + S_V
+    g, hm, dx, xt = wk.g6, wk.hm, wk.dx, wk.xt
+    e = _energy(tc, j, nslot, r_ball, x, b, m, inert, h, wk, 1)
+    for it in range(MAX_NEWTON):
+        _cholesky_solve(hm, g, dx)
+        slope = 0.0
+        step = 0.0
+        for k in range(6):
+            slope += g[k] * dx[k]
+            step = max(step, abs(dx[k]) * (1.0 if k < 3 else r_ball))
+        if step < tol:
+            _linear_update(tc, j, nslot, r_ball, wk.fc, wk.lin, dx)
             for k in range(6):
-                ysave[o + k] = y[o + k]
-                y[o + k] += hpred * dy[o + k]
-    rhs(t, y, dy, par, mass, inertia, kh, ch, dmg, sp_t, sp_v, ld_t, ld_v, vimp, diag, rot,
-        frc, mom, wg, tc)
-    if hpred > 0.0:
-        for b in range(nbody):
-            o = b * NB + S_V
-            for k in range(6):
-                y[o + k] = ysave[o + k]
+                x[k] += dx[k]
+            return it + 1
+        for k in range(6):
+            xt[k] = x[k] + dx[k]
+        e_new = _energy(tc, j, nslot, r_ball, xt, b, m, inert, h, wk, 1)
+        if e_new > e + 1e-4 * slope:
+            _energy(tc, j, nslot, r_ball, x, b, m, inert, h, wk, 2)
+            _cholesky_solve(hm, g, dx)
+            alpha = 1.0
+            for _ in range(30):             # a safeguard: the full step lowers E already
+                for k in range(6):
+                    xt[k] = x[k] + alpha * dx[k]
+                e_new = _energy(tc, j, nslot, r_ball, xt, b, m, inert, h, wk, 1)
+                if e_new <= e:
+                    break
+                alpha *= 0.5
+        for k in range(6):
+            x[k] = xt[k]
+        e = e_new
+    return MAX_NEWTON + 1
+
+
+@jit
+def _extrapolated(tprev, j, k):
+    """Component k of ball j's contact force and moment, extrapolated: 3 F1 - 3 F2 + F3."""
+    return 3.0 * (tprev[j, TP_F1 + k] - tprev[j, TP_F2 + k]) + tprev[j, TP_F3 + k]
+
+
+@jit
+def _newton_start(tprev, j, b6, x6, hk, m, inert):
+    """
+    Write ball j's Newton start to x6: the kick b6 plus the predicted contact impulse.
+
+    The contact force and moment of the last kick (F1), or extrapolated quadratically from the
+    last three (3 F1 - 3 F2 + F3) when that predicted this ball's last force better
+    (tprev[j, TP_QUAD]): smooth rolling favours the extrapolation, an impact or a contact
+    changing arc (four-point) the last force. Only the start moves; the solution is the same
+    within tol. Measured (0.4 s; Newton iterations per step, last force / always
+    extrapolated / this): ER16K spall 8.9 / 6.6 / 6.4, SKF 61912 spall 21.3 / 15.8 / 15.8,
+    QJ 205 19.3 / 24.9 / 19.2; the largest solve in the SKF 61912 16 / 58 / 14 iterations.
+    """
+    quad = tprev[j, TP_QUAD] > 0.5
+    for k in range(6):
+        fp = _extrapolated(tprev, j, k) if quad else tprev[j, TP_F1 + k]
+        x6[k] = b6[k] + hk * fp / (m if k < 3 else inert)
+
+
+@jit
+def _remember_force(tprev, j, fsx, fsy, fsz, msx, msy, msz):
+    """Shift ball j's force history and choose the next start (which predicted F better)."""
+    # Which start would have predicted this force better (max norm)?
+    err_q = max(abs(fsx - _extrapolated(tprev, j, 0)),
+                abs(fsy - _extrapolated(tprev, j, 1)),
+                abs(fsz - _extrapolated(tprev, j, 2)))
+    err_c = max(abs(fsx - tprev[j, TP_F1]), abs(fsy - tprev[j, TP_F1 + 1]),
+                abs(fsz - tprev[j, TP_F1 + 2]))
+    tprev[j, TP_QUAD] = 1.0 if err_q < err_c else 0.0
+    for k in range(6):
+        tprev[j, TP_F3 + k] = tprev[j, TP_F2 + k]
+        tprev[j, TP_F2 + k] = tprev[j, TP_F1 + k]
+    tprev[j, TP_F1], tprev[j, TP_F1 + 1], tprev[j, TP_F1 + 2] = fsx, fsy, fsz
+    tprev[j, TP_F1 + 3], tprev[j, TP_F1 + 4], tprev[j, TP_F1 + 5] = msx, msy, msz
+
+
+@jit
+def _ball_race_impulse(tc, j, nslot, r_ball, fc, frc, mom):
+    """
+    Sum ball j's solved race-contact forces (wk.fc) and put their reactions on the rings.
+
+    Returns the force (N) and the moment about the ball centre (N m) on the ball, bearing
+    frame; each ring gets -F at its contact point and the opposite drilling moment (equal and
+    opposite impulses, so linear momentum is exact).
+    """
+    fsx, fsy, fsz, msx, msy, msz = 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
+    for c in range(nslot):
+        if tc[j, c, TC_EL] <= 0.0:
+            continue
+        fx, fy, fz, ms = fc[c, FC_F], fc[c, FC_F + 1], fc[c, FC_F + 2], fc[c, FC_MS]
+        nx, ny, nz = tc[j, c, TC_N], tc[j, c, TC_N + 1], tc[j, c, TC_N + 2]
+        rx, ry, rz = r_ball * nx, r_ball * ny, r_ball * nz
+        fsx += fx
+        fsy += fy
+        fsz += fz
+        msx += ry * fz - rz * fy + ms * nx
+        msy += rz * fx - rx * fz + ms * ny
+        msz += rx * fy - ry * fx + ms * nz
+        cb = int(tc[j, c, TC_BODY])
+        cx, cy, cz = tc[j, c, TC_C], tc[j, c, TC_C + 1], tc[j, c, TC_C + 2]
+        frc[cb, 0] -= fx
+        frc[cb, 1] -= fy
+        frc[cb, 2] -= fz
+        mom[cb, 0] -= cy * fz - cz * fy + ms * nx
+        mom[cb, 1] -= cz * fx - cx * fz + ms * ny
+        mom[cb, 2] -= cx * fy - cy * fx + ms * nz
+    return fsx, fsy, fsz, msx, msy, msz
+
+
+@jit
+def _kick_balls_implicit(y, hk, model, work, wk):
+    """
+    Kick every ball by hk with its race contacts solved implicitly (backward Euler).
+
+    Each ball's explicit kick b (every force but the race contacts, in wk.dy) and the
+    minimisation of E (module docstring) from the Newton start; the ball is kicked with the
+    solved contact impulse and the rings get the reactions (work.frc, work.mom, zeroed by the
+    caller). wk.dy gets the balls' kick accelerations.
+    """
+    par, mass, inertia = model.par, model.mass, model.inertia
+    rot, frc, mom, tc = work.rot, work.frc, work.mom, work.tc
+    dy, tprev, b6, x6, stats = wk.dy, wk.tprev, wk.b6, wk.x6, wk.newton
     z = int(par[P_Z])
-    n_race = int(par[P_NRACE])
-    nslot = n_race
+    nslot = int(par[P_NRACE])
     r_ball = 0.5 * par[P_D]
-    fb = int(par[P_FLEX])
-    nc = (n_race + 1) * z
-    implicit = par[P_DEFER] > 0.5 and par[P_FRIC] > 0.5 and par[P_ROLLER] < 0.5
-    for b in range(nbody):
+    for j in range(z):
+        bj = B_BALL0 + j
+        o = bj * NB
+        m, inert = mass[bj], inertia[bj, 0]
+        any_contact = False
+        for c in range(nslot):
+            if tc[j, c, TC_EL] > 0.0:
+                any_contact = True
+        # Explicit kick in the bearing frame (a sphere has no gyroscopic term).
         for k in range(3):
-            frc[b, k] = 0.0
-            mom[b, k] = 0.0
-    if implicit:
-        for j in range(z):
-            bj = B_BALL0 + j
-            o = bj * NB
-            m, inert = mass[bj], inertia[bj, 0]
-            any_contact = False
+            b6[k] = y[o + S_V + k] + hk * dy[o + S_V + k]
+            wgo = (rot[bj, k, 0] * y[o + S_W] + rot[bj, k, 1] * y[o + S_W + 1]
+                   + rot[bj, k, 2] * y[o + S_W + 2])
+            ab = (rot[bj, k, 0] * dy[o + S_W] + rot[bj, k, 1] * dy[o + S_W + 1]
+                  + rot[bj, k, 2] * dy[o + S_W + 2])
+            b6[3 + k] = wgo + hk * ab
+        if any_contact:
+            _newton_start(tprev, j, b6, x6, hk, m, inert)
+            # Linearising the last step errs by (step / v_ref)^2 / 2 of mu_a Q at most.
+            tol = 1e-4                       # m/s
             for c in range(nslot):
-                if tc[j, c, TC_EL] > 0.0:
-                    any_contact = True
-            # Explicit kick in the bearing frame (a sphere has no gyroscopic term).
-            for k in range(3):
-                b6[k] = y[o + S_V + k] + hk * dy[o + S_V + k]
-                wgo = (rot[bj, k, 0] * y[o + S_W] + rot[bj, k, 1] * y[o + S_W + 1]
-                       + rot[bj, k, 2] * y[o + S_W + 2])
-                ab = (rot[bj, k, 0] * dy[o + S_W] + rot[bj, k, 1] * dy[o + S_W + 1]
-                      + rot[bj, k, 2] * dy[o + S_W + 2])
-                b6[3 + k] = wgo + hk * ab
-            if any_contact:
-                # Newton start: the kick with the contact force and moment of the last kick
-                # (F1), or extrapolated quadratically from the last three (3 F1 - 3 F2 + F3)
-                # when that predicted this ball's last force better (tprev[j, 18]): smooth
-                # rolling favours the extrapolation, an impact or a contact changing arc
-                # (four-point) the last force. Only the start moves; the solution is the same
-                # within tol. Measured (0.4 s; Newton iterations per step, last force /
-                # always extrapolated / this): ER16K spall 8.9 / 6.6 / 6.4, SKF 61912 spall
-                # 21.3 / 15.8 / 15.8, QJ 205 19.3 / 24.9 / 19.2; the largest solve in the
-                # SKF 61912 16 / 58 / 14 iterations.
-                quad = tprev[j, 18] > 0.5
-                for k in range(6):
-                    fp = _extrapolated(tprev, j, k) if quad else tprev[j, k]
-                    x6[k] = b6[k] + hk * fp / (m if k < 3 else inert)
-                # Linearising the last step errs by (step / v_ref)^2 / 2 of mu_a Q at most.
-                tol = 1e-4                       # m/s
-                for c in range(nslot):
-                    if tc[j, c, TC_Q] > 0.0:
-                        tol = min(tol, 0.03 * tc[j, c, TC_VR])
-                its = solve_ball(tc, j, nslot, r_ball, b6, x6, m, inert, hk, g6, hm, fc,
-                                 lin, dx, xt, tol)
-                stats[0] += its
-                stats[1] = max(stats[1], its)
-                if its > MAX_NEWTON:
-                    stats[2] += 1
-                # Kick the ball with the contact forces at x6 and the rings with their
-                # reactions (equal and opposite impulses).
-                fsx, fsy, fsz, msx, msy, msz = 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
-                for c in range(nslot):
-                    if tc[j, c, TC_EL] <= 0.0:
-                        continue
-                    fx, fy, fz, ms = fc[c, 0], fc[c, 1], fc[c, 2], fc[c, 3]
-                    nx, ny, nz = tc[j, c, TC_N], tc[j, c, TC_N + 1], tc[j, c, TC_N + 2]
-                    rx, ry, rz = r_ball * nx, r_ball * ny, r_ball * nz
-                    fsx += fx
-                    fsy += fy
-                    fsz += fz
-                    msx += ry * fz - rz * fy + ms * nx
-                    msy += rz * fx - rx * fz + ms * ny
-                    msz += rx * fy - ry * fx + ms * nz
-                    cb = int(tc[j, c, TC_BODY])
-                    cx, cy, cz = tc[j, c, TC_C], tc[j, c, TC_C + 1], tc[j, c, TC_C + 2]
-                    frc[cb, 0] -= fx
-                    frc[cb, 1] -= fy
-                    frc[cb, 2] -= fz
-                    mom[cb, 0] -= cy * fz - cz * fy + ms * nx
-                    mom[cb, 1] -= cz * fx - cx * fz + ms * ny
-                    mom[cb, 2] -= cx * fy - cy * fx + ms * nz
-                # Which start would have predicted this force better (max norm)?
-                err_q = max(abs(fsx - _extrapolated(tprev, j, 0)),
-                            abs(fsy - _extrapolated(tprev, j, 1)),
-                            abs(fsz - _extrapolated(tprev, j, 2)))
-                err_c = max(abs(fsx - tprev[j, 0]), abs(fsy - tprev[j, 1]),
-                            abs(fsz - tprev[j, 2]))
-                tprev[j, 18] = 1.0 if err_q < err_c else 0.0
-                for k in range(6):
-                    tprev[j, 12 + k] = tprev[j, 6 + k]
-                    tprev[j, 6 + k] = tprev[j, k]
-                tprev[j, 0], tprev[j, 1], tprev[j, 2] = fsx, fsy, fsz
-                tprev[j, 3], tprev[j, 4], tprev[j, 5] = msx, msy, msz
-                x6[0] = b6[0] + hk * fsx / m
-                x6[1] = b6[1] + hk * fsy / m
-                x6[2] = b6[2] + hk * fsz / m
-                x6[3] = b6[3] + hk * msx / inert
-                x6[4] = b6[4] + hk * msy / inert
-                x6[5] = b6[5] + hk * msz / inert
-            else:
-                for k in range(19):
-                    tprev[j, k] = 0.0
-                for k in range(6):
-                    x6[k] = b6[k]
-            for k in range(3):
-                dy[o + S_V + k] = (x6[k] - y[o + S_V + k]) / hk
-                y[o + S_V + k] = x6[k]
-            # Back to the body frame.
-            for k in range(3):
-                wb = rot[bj, 0, k] * x6[3] + rot[bj, 1, k] * x6[4] + rot[bj, 2, k] * x6[5]
-                dy[o + S_W + k] = (wb - y[o + S_W + k]) / hk
-                y[o + S_W + k] = wb
-    # Rings and cage: explicit kick plus the traction reactions, with the constraints of rhs.
-    omega_next, _ = interp_pl(t_vel, sp_t, sp_v, 0)
+                if tc[j, c, TC_Q] > 0.0:
+                    tol = min(tol, 0.03 * tc[j, c, TC_VR])
+            its = solve_ball(tc, j, nslot, r_ball, b6, x6, m, inert, hk, wk, tol)
+            stats[NW_ITER] += its
+            stats[NW_MAX] = max(stats[NW_MAX], its)
+            if its > MAX_NEWTON:
+                stats[NW_UNCONV] += 1
+            # Kick the ball with the contact forces at x6 and the rings with their
+            # reactions (equal and opposite impulses).
+            fsx, fsy, fsz, msx, msy, msz = _ball_race_impulse(tc, j, nslot, r_ball, wk.fc,
+                                                              frc, mom)
+            _remember_force(tprev, j, fsx, fsy, fsz, msx, msy, msz)
+            x6[0] = b6[0] + hk * fsx / m
+            x6[1] = b6[1] + hk * fsy / m
+            x6[2] = b6[2] + hk * fsz / m
+            x6[3] = b6[3] + hk * msx / inert
+            x6[4] = b6[4] + hk * msy / inert
+            x6[5] = b6[5] + hk * msz / inert
+        else:
+            for k in range(N_TP):
+                tprev[j, k] = 0.0
+            for k in range(6):
+                x6[k] = b6[k]
+        for k in range(3):
+            dy[o + S_V + k] = (x6[k] - y[o + S_V + k]) / hk
+            y[o + S_V + k] = x6[k]
+        # Back to the body frame.
+        for k in range(3):
+            wb = rot[bj, 0, k] * x6[3] + rot[bj, 1, k] * x6[4] + rot[bj, 2, k] * x6[5]
+            dy[o + S_W + k] = (wb - y[o + S_W + k]) / hk
+            y[o + S_W + k] = wb
+
+
+@jit
+def _kick_bodies(y, hk, omega_next, model, work, dy):
+    """
+    Kick the rings and the cage by hk: explicit acceleration (dy) plus the reactions in frc, mom.
+
+    With the constraints of the right-hand side: a rigidly held outer ring stays, a held inner
+    ring only spins, a located one keeps its axial place, and a driven one turns at
+    omega_next (its reaction moment about z goes to the drive torque, work.diag).
+    """
+    par, mass, inertia = model.par, model.mass, model.inertia
+    rot, frc, mom, diag = work.rot, work.frc, work.mom, work.diag
+    z = int(par[P_Z])
+    fb = int(par[P_FLEX])
+    nc = (int(par[P_NRACE]) + 1) * z
+    nbody = body_count(par)
     for b in range(nbody):
         if b >= B_BALL0 and (fb == 0 or b < fb):
             continue
@@ -548,7 +590,7 @@ def _kick(t, t_vel, y, dy, ysave, hk, hpred, par, mass, inertia, kh, ch, dmg, sp
                 continue
             if k == 2 and inner and par[P_DRIVE] > 0.5:
                 if b == B_IN or fb > 0:
-                    diag[3 * nc] -= mb
+                    diag[DG_TAU * nc] -= mb
                 continue
             dy[o + S_W + k] += mb / inertia[b, k]
         for k in range(3):
@@ -556,6 +598,48 @@ def _kick(t, t_vel, y, dy, ysave, hk, hpred, par, mass, inertia, kh, ch, dmg, sp
             y[o + S_W + k] += hk * dy[o + S_W + k]
         if inner and par[P_DRIVE] > 0.5:
             y[o + S_W + 2] = omega_next
+
+
+@jit
+def _kick(t, t_vel, y, hk, hpred, model, cmd, work, wk):
+    """
+    Evaluate the forces at the positions in y and kick every velocity by hk.
+
+    Forces at the positions in y (velocities as they are), then a kick of length hk: every
+    body's velocity gets hk times its explicit acceleration, the balls' with their traction
+    solved implicitly and the reactions on rings and cage. wk.dy holds the kick accelerations.
+    t_vel: the time the kicked velocities belong to (the imposed shaft speed is taken there).
+    hpred > 0: the forces see every velocity predicted to time t, v + hpred a with a the last
+    kick's acceleration (in wk.dy; wk.ysave keeps the velocities meanwhile), so that the
+    eq. 1 dampers, the ring surface speeds of the contacts and the other velocity-dependent
+    forces lag by O(h^2) instead of half a step.
+    """
+    par = model.par
+    dy, ysave = wk.dy, wk.ysave
+    frc, mom = work.frc, work.mom
+    nbody = body_count(par)
+    if hpred > 0.0:
+        for b in range(nbody):
+            o = b * NB + S_V
+            for k in range(6):
+                ysave[o + k] = y[o + k]
+                y[o + k] += hpred * dy[o + k]
+    rhs(t, y, dy, model, cmd, work)
+    if hpred > 0.0:
+        for b in range(nbody):
+            o = b * NB + S_V
+            for k in range(6):
+                y[o + k] = ysave[o + k]
+    z = int(par[P_Z])
+    implicit = par[P_DEFER] > 0.5 and par[P_FRIC] > 0.5 and par[P_ROLLER] < 0.5
+    for b in range(nbody):
+        for k in range(3):
+            frc[b, k] = 0.0
+            mom[b, k] = 0.0
+    if implicit:
+        _kick_balls_implicit(y, hk, model, work, wk)
+    omega_next, _ = interp_pl(t_vel, cmd.sp_t, cmd.sp_v, 0)
+    _kick_bodies(y, hk, omega_next, model, work, dy)
     if not implicit:
         # Frictionless runs (and rollers): every element explicit, rhs applied its contacts.
         for b in range(B_BALL0, B_BALL0 + z):
@@ -567,6 +651,7 @@ def _kick(t, t_vel, y, dy, ysave, hk, hpred, par, mass, inertia, kh, ch, dmg, sp
 
 @jit
 def _drift(y, h, par):
+    """Advance every free body's position and orientation by h at its present velocities."""
     nbody = body_count(par)
     for b in range(nbody):
         if b == B_OUT and par[P_OFIX] > 0.5:
@@ -579,22 +664,24 @@ def _drift(y, h, par):
 
 
 @jit
-def advance_imex(y, t0, h, n_sub, n_samples, sample_dt, par, mass, inertia, kh, ch, dmg,
-                 sp_t, sp_v, ld_t, ld_v, vimp, diag, rot, frc, mom, wg, dy, ysave, tc, tprev, b6,
-                 x6, g6, hm, fc, lin, dx, xt, out, sub, info, stats):
+def advance_imex(y, block, model, cmd, work, wk, output):
     """
-    Advance y from t0 through n_samples sample intervals of n_sub leapfrog steps of size h.
+    Advance y from block.t0 through block.n_samples sample intervals of n_sub leapfrog steps.
 
-    The arguments and ``info`` are those of :func:`stepper.advance_rk4` (par must have
-    P_DEFER set); tc (z, n_race, N_TC) is the traction table, tprev (z, 19) each ball's
-    race-contact force and moment of the last three kicks, newest first, and which Newton
-    start to take (1: extrapolated, 0: the last force),
-    sub (n_samples, n_sub, 3) receives the sensor body's acceleration at every step (the
-    input of the output's anti-alias filter), b6, x6, g6, dx, xt (6,) and hm (6, 6) work
-    arrays, fc (n_race, 4) the contact forces of one ball, lin (n_race, 8) their
-    derivatives; stats (3,) accumulates Newton iterations, their maximum and the solves that
-    did not converge. Returns the status (0 ok, 1 non-finite, 2 penetration, 3 detached).
+    The arguments are those of :func:`stepper.advance_rk4` (model.par must have P_DEFER set;
+    work.tc (z, n_race, N_TC) is the traction table) with wk : state.ImexWork in place of the
+    RK4 stages: tprev (z, N_TP) each ball's race-contact force and moment of the last three
+    kicks, newest first, and which Newton start to take (layout.TP_*); newton (N_NEWTON,)
+    accumulates Newton iterations, their maximum and the solves that did not converge
+    (layout.NW_*). output.sub receives the sensor body's acceleration at every step. Returns
+    the status (0 ok, 1 non-finite, 2 penetration, 3 detached).
     """
+    t0, h, n_sub, n_samples, sample_dt = (block.t0, block.h, block.n_sub, block.n_samples,
+                                          block.sample_dt)
+    par = model.par
+    diag, vimp = work.diag, work.vimp
+    dy = wk.dy
+    out, sub, info = output.out, output.sub, output.info
     z = int(par[P_Z])
     nc = (int(par[P_NRACE]) + 1) * z
     n = y.shape[0]
@@ -608,29 +695,25 @@ def advance_imex(y, t0, h, n_sub, n_samples, sample_dt, par, mass, inertia, kh, 
             first = row == 0 and s == 0
             hk = 0.5 * h if first else h
             hpred = 0.0 if first else 0.5 * h
-            _kick(t, t + 0.5 * h, y, dy, ysave, hk, hpred, par, mass, inertia, kh, ch, dmg, sp_t,
-                  sp_v, ld_t, ld_v, vimp, diag, rot, frc, mom, wg, tc, tprev, b6, x6, g6, hm,
-                  fc, lin, dx, xt, stats)
+            _kick(t, t + 0.5 * h, y, hk, hpred, model, cmd, work, wk)
             if s == 0:
                 status = sample_checks(t, y, diag, nc, par, info, row)
                 if status != STATUS_OK:
                     return status
-                _record(t, y, dy, diag, rot, wg, par, out, row)
+                _record(t, y, dy, work, par, out, row)
             _latch_impacts(diag, vimp, nc, floor)
             _drift(y, h, par)
             for i in range(n):
                 if not math.isfinite(y[i]):
-                    info[0] = STATUS_NONFINITE
-                    info[1] = t + h
-                    info[2] = i
-                    info[3] = row + 1
+                    info[INFO_STATUS] = STATUS_NONFINITE
+                    info[INFO_TIME] = t + h
+                    info[INFO_WHERE] = i
+                    info[INFO_ROWS] = row + 1
                     return STATUS_NONFINITE
             # The step's acceleration (drift leaves dy alone) for the anti-alias filter.
             for k in range(3):
                 sub[row, s, k] = dy[sb * NB + S_V + k]
     # Closing half kick: velocities at the same time as the positions again.
     t_end = t0 + n_samples * sample_dt
-    _kick(t_end, t_end, y, dy, ysave, 0.5 * h, 0.5 * h, par, mass, inertia, kh, ch, dmg, sp_t,
-          sp_v, ld_t, ld_v, vimp, diag, rot, frc, mom, wg, tc, tprev, b6, x6, g6, hm, fc, lin,
-          dx, xt, stats)
+    _kick(t_end, t_end, y, 0.5 * h, 0.5 * h, model, cmd, work, wk)
     return STATUS_OK

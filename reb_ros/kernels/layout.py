@@ -149,6 +149,52 @@ TC_QP = 19         # load and rolling speed at which TC_MUA..TC_A were last comp
 TC_UP = 20         # are kept while the load moves < 0.1 % and the speed < 1 %, rhs.py)
 N_TC = 21
 
+# Force history of the imex stepper's Newton start (imex.py), one row per ball: the ball's
+# race-contact force (3, N) and moment (3, N m) of the last three kicks, newest first, and
+# which start predicted the last force better.
+TP_F1 = 0          # last kick's force and moment (6)
+TP_F2 = 6          # the kick before (6)
+TP_F3 = 12         # the one before that (6)
+TP_QUAD = 18       # 1: start from the quadratic extrapolation 3 F1 - 3 F2 + F3, 0: from F1
+N_TP = 19
+
+# Linearised contact forces of one ball's implicit solve (imex.py), one row per race contact.
+LIN_G = 0          # tangent-plane slip stiffness G (6: g00 g01 g02 g11 g12 g22, N s/m)
+LIN_SPIN = 6       # drilling stiffness (N m s)
+LIN_CN = 7         # active normal damping (N s/m)
+N_LIN = 8
+
+# Contact force of one ball's implicit solve (imex.py), one row per race contact.
+FC_F = 0           # force on the ball (3, N)
+FC_MS = 3          # drilling moment along the normal (N m)
+N_FC = 4
+
+# Newton counters of the imex stepper (cumulative over a run).
+NW_ITER = 0        # iterations
+NW_MAX = 1         # the largest single solve
+NW_UNCONV = 2      # solves that did not converge
+N_NEWTON = 3
+
+# Status of one kernel call (the steppers' ``info``).
+INFO_STATUS = 0    # 0 ok, 1 non-finite, 2 penetration, 3 detached (stepper.STATUS_*)
+INFO_TIME = 1      # time of the failure (s)
+INFO_WHERE = 2     # contact or state index of the failure, -1 if none
+INFO_ROWS = 3      # output rows that are valid
+N_INFO = 4
+
+# Impact-velocity table of eq. 1 (2, n_contacts): rows.
+VI_V = 0           # impact velocity (m/s), latched when the contact closes
+VI_OPEN = 1        # 1: the contact was open at the last step
+N_VI = 2
+
+# Diagnostic vector: four sections of n_contacts (layout.n_contacts) numbers each, section k
+# at k * n_contacts (contact ic = race z + j, pockets at n_race z + j); the last holds the
+# drive torque only.
+DG_DELTA = 0       # deflections (m)
+DG_RATE = 1        # deflection rates (m/s)
+DG_LOAD = 2        # loads (N)
+DG_TAU = 3         # drive torque (N m), at DG_TAU * n_contacts
+
 RACES_2 = ('inner', 'outer')
 RACES_4 = ('inner_a', 'inner_b', 'outer_a', 'outer_b')
 
@@ -174,6 +220,69 @@ O_POS = 8          # inner minus outer ring centre (3)
 O_TILT = 11        # tilt quaternion (4)
 O_TAU = 15         # drive torque
 O_QIN = 16         # n_race * z race loads, race-major (race c of ball j at O_QIN + c z + j)
+
+# State of the reduced model (reduced.py), 15 numbers.
+R_IN = 0           # inner ring r (3, m), v (3, m/s)
+R_OUT = 6          # outer ring r (3), v (3)
+R_THI = 12         # inner-ring angle (rad)
+R_THC = 13         # cage angle (rad)
+R_PHB = 14         # ball spin angle (rad)
+N_RED = 15
+
+# Parameters of the reduced model (reduced.py).
+RP_KS = 0          # series Hertz constant of eq. 2 (N/m^1.5)
+RP_PSI0 = 1        # azimuth of ball 0 at t = 0 (rad)
+RP_GAMMA = 2       # D_w / d_pitch
+RP_DIC = 3         # inner contact diameter d_pitch - D_w (m)
+RP_MI = 4          # inner ring mass (kg)
+RP_MO = 5          # outer ring mass (kg)
+# Geometry of the element's spring (from the full model's grooves for balls; for cylindrical
+# and needle rollers two "groove centres" a large distance G beyond the raceways, so that
+# their approach is the radial approach of the raceways).
+RP_DRC = 6         # radial distance between the inner and outer centre circles (m)
+RP_DZC = 7         # axial offset between them (m)
+RP_FREE = 8        # their distance with the element just touching both (m)
+RP_N = 9           # load-deflection exponent: 1.5 (balls) or 10/9 (rollers)
+N_RP = 10
+
+# Roller block of par (roller.py), from par[P_RBASE].
+R_NLAM = 0         # number of laminae
+R_TA = 2           # eq. 6 coefficients A, B (s/m), C (s/m), D
+R_TB = 3
+R_TC = 4
+R_TD = 5
+R_NFL = 6          # number of flange faces
+R_PW = 7           # half the pocket play (m): a wall is r(s) + R_PW from the pocket's centre plane
+R_PK = 8           # Palmgren constant of one pocket sample point (N/m^(10/9))
+R_PS1 = 9          # axial coordinates s of the two pocket sample points (m)
+R_PS2 = 10
+R_PR1 = 11         # roller radius at the two pocket sample points (m)
+R_PR2 = 12
+R_FLK = 13         # Hertz constant of the roller end on a flange (N/m^1.5)
+R_LAMOFF = 14      # offset of the laminae in the block (after the raceway entries)
+R_RACE = 16        # raceway entries: per row (paper 3.3) inner then outer, N_RACE_F fields
+N_RACE_F = 6       # [kind (0 line, 1 arc), x0_rho or c_rho, x0_z or c_z, n_rho or R, n_z, K_L]
+N_LAM_F = 3        # laminae (from R_LAMOFF): [s_k, r_k, w_k / L_w] each
+N_FLANGE_F = 7     # [ring body, s of the end sphere's centre, x0_rho, x0_z, n_rho, n_z, r_e]
+# Fields of a raceway entry, a lamina and a flange face.
+RF_KIND = 0        # raceway: 0 line (point, normal), 1 concave arc (centre, radius)
+RF_P1 = 1          # x0_rho or c_rho (m)
+RF_P2 = 2          # x0_z or c_z (m)
+RF_P3 = 3          # n_rho or R
+RF_P4 = 4          # n_z
+RF_KL = 5          # Palmgren constant of the whole roller (N/m^(10/9))
+LF_S = 0           # lamina: axial coordinate s_k (m)
+LF_R = 1           # radius r_k (m)
+LF_W = 2           # width share w_k / L_w
+FF_RING = 0        # flange face: ring body index
+FF_S = 1           # s of the roller-end sphere's centre (m)
+FF_X0R = 2         # a point of the face (rho, z) and its normal (rho, z)
+FF_X0Z = 3
+FF_NR = 4
+FF_NZ = 5
+FF_RE = 6          # roller-end sphere radius r_e (m)
+# Axial coordinates s are measured from the roller's centre of mass (the body origin), which
+# for a tapered roller lies off its mid-length.
 
 
 def n_bodies(z: int, n_row: int = 1, flexible: bool = False) -> int:
@@ -203,4 +312,4 @@ def n_contacts(z: int, n_race: int = 2) -> int:
 
 def n_diag(z: int, n_race: int = 2) -> int:
     """Length of the diagnostic vector: deflections, rates, loads of all contacts, torque."""
-    return 3 * n_contacts(z, n_race) + 1
+    return DG_TAU * n_contacts(z, n_race) + 1

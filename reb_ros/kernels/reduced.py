@@ -19,13 +19,12 @@ ball spin angle (rad, integrated from the speed profile).
 import math
 
 from ._jit import jit
-from .damage import ring_damage, spall_profile, wrap_angle
+from .damage import element_damage, ring_damage
 from .layout import (
-    DM_BALL,
-    DM_DEPTH,
-    DM_HALF,
-    DM_POS,
-    DM_SITE,
+    INFO_ROWS,
+    INFO_STATUS,
+    INFO_TIME,
+    INFO_WHERE,
     O_ACC,
     O_ANG,
     O_CAGE,
@@ -42,36 +41,26 @@ from .layout import (
     P_SENSOR,
     P_VIMP,
     P_Z,
-    SITE_BALL,
+    R_IN,
+    R_OUT,
+    R_PHB,
+    R_THC,
+    R_THI,
+    RP_DIC,
+    RP_DRC,
+    RP_DZC,
+    RP_FREE,
+    RP_GAMMA,
+    RP_KS,
+    RP_MI,
+    RP_MO,
+    RP_N,
+    RP_PSI0,
     SITE_INNER,
     SITE_OUTER,
 )
-from .rhs import interp_pl
-from .stepper import reset_info
-
-N_RED = 15
-R_IN = 0
-R_OUT = 6
-R_THI = 12
-R_THC = 13
-R_PHB = 14
-
-# Extra parameters of the reduced model.
-RP_KS = 0          # series Hertz constant of eq. 2 (N/m^1.5)
-RP_PSI0 = 1        # azimuth of ball 0 at t = 0 (rad)
-RP_GAMMA = 2       # D_w / d_pitch
-RP_DIC = 3         # inner contact diameter d_pitch - D_w (m)
-RP_MI = 4          # inner ring mass (kg)
-RP_MO = 5          # outer ring mass (kg)
-# Geometry of the element's spring (from the full model's grooves for balls; for cylindrical
-# and needle rollers two "groove centres" a large distance G beyond the raceways, so that
-# their approach is the radial approach of the raceways).
-RP_DRC = 6         # radial distance between the inner and outer centre circles (m)
-RP_DZC = 7         # axial offset between them (m)
-RP_FREE = 8        # their distance with the element just touching both (m)
-RP_N = 9           # load-deflection exponent: 1.5 (balls) or 10/9 (rollers)
-N_RP = 10
-
+from .bodies import interp_pl
+from .stepper import STATUS_DETACHED, STATUS_NONFINITE, STATUS_OK, reset_info
 
 # Race contacts per ball the reduced model describes: one series spring between the inner
 # and the outer groove centre (eq. 2). A four-point bearing (4) is refused by the simulator.
@@ -82,26 +71,27 @@ REDUCED_KINDS = ('ball', 'cylindrical', 'needle')
 
 
 @jit
-def _ball_damage(dmg, ndmg, j, theta):
-    h = 0.0
-    for k in range(ndmg):
-        if int(dmg[k, DM_SITE]) == SITE_BALL and int(dmg[k, DM_BALL]) == j:
-            h += spall_profile(wrap_angle(theta - dmg[k, DM_POS]), dmg[k, DM_HALF],
-                               dmg[k, DM_DEPTH])
-    return h
+def _housing_row(kh, ch, k, xo, yo, zo, vxo, vyo, vzo):
+    """Row k (x, y or z) of the translational part of eq. 9, K u + C u_dot (N)."""
+    return (kh[k, 0] * xo + kh[k, 1] * yo + kh[k, 2] * zo + ch[k, 0] * vxo + ch[k, 1] * vyo
+            + ch[k, 2] * vzo)
 
 
 @jit
-def rhs_reduced(t, y, dy, par, rpar, kh, ch, dmg, sp_t, sp_v, ld_t, ld_v, loads):
+def rhs_reduced(t, y, dy, model, cmd, loads):
     """
     Return the derivative of the reduced state; ``loads`` (z,) receives the ball loads (N).
 
+    model : state.ReducedArrays; cmd : state.Commands; y, dy : (N_RED,) (layout.R_*).
     Ball j sits at azimuth psi_j = theta_cage + psi_0 + 2 pi j / z between its inner and
-    outer groove centres; its load is k_s delta^n (1 + f delta_dot / v_floor) (n = 1.5, 10/9
-    for rollers) with delta the approach of the two centres beyond their free distance,
-    minus the defect depths at the contact points (eq. 10): inner race at psi_j - theta_inner,
-    outer race at psi_j, the ball at psi_j - phi and psi_j + pi - phi (phi its spin angle).
+    outer groove centres; its load is k_s delta^n (1 + f delta_dot / v_floor) (eq. 1 and 2;
+    n = 1.5, 10/9 for rollers) with delta the approach of the two centres beyond their free
+    distance, minus the defect depths at the contact points (eq. 10): inner race at
+    psi_j - theta_inner, outer race at psi_j, the ball at psi_j - phi and psi_j + pi - phi
+    (phi its spin angle). The outer ring sits on the translational part of eq. 9.
     """
+    par, rpar, kh, ch, dmg = model.par, model.rpar, model.kh, model.ch, model.dmg
+    sp_t, sp_v, ld_t, ld_v = cmd.sp_t, cmd.sp_v, cmd.ld_t, cmd.ld_v
     z = int(par[P_Z])
     d = par[P_D]
     free = rpar[RP_FREE]
@@ -132,8 +122,8 @@ def rhs_reduced(t, y, dy, par, rpar, kh, ch, dmg, sp_t, sp_v, ld_t, ld_v, loads)
         if ndmg > 0:
             delta -= ring_damage(dmg, ndmg, SITE_INNER, psi - th_i)
             delta -= ring_damage(dmg, ndmg, SITE_OUTER, psi)
-            delta -= _ball_damage(dmg, ndmg, j, psi - phi)
-            delta -= _ball_damage(dmg, ndmg, j, psi + math.pi - phi)
+            delta -= element_damage(dmg, ndmg, j, psi - phi)
+            delta -= element_damage(dmg, ndmg, j, psi + math.pi - phi)
         q = 0.0
         if delta > 0.0:
             ddelta = (vxi - vxo) * ux + (vyi - vyo) * uy + (vzi - vzo) * uz
@@ -158,12 +148,9 @@ def rhs_reduced(t, y, dy, par, rpar, kh, ch, dmg, sp_t, sp_v, ld_t, ld_v, loads)
         for k in range(6):
             dy[R_OUT + k] = 0.0
     else:
-        fx_o -= kh[0, 0] * xo + kh[0, 1] * yo + kh[0, 2] * zo + ch[0, 0] * vxo \
-            + ch[0, 1] * vyo + ch[0, 2] * vzo
-        fy_o -= kh[1, 0] * xo + kh[1, 1] * yo + kh[1, 2] * zo + ch[1, 0] * vxo \
-            + ch[1, 1] * vyo + ch[1, 2] * vzo
-        fz_o -= kh[2, 0] * xo + kh[2, 1] * yo + kh[2, 2] * zo + ch[2, 0] * vxo \
-            + ch[2, 1] * vyo + ch[2, 2] * vzo
+        fx_o -= _housing_row(kh, ch, 0, xo, yo, zo, vxo, vyo, vzo)
+        fy_o -= _housing_row(kh, ch, 1, xo, yo, zo, vxo, vyo, vzo)
+        fz_o -= _housing_row(kh, ch, 2, xo, yo, zo, vxo, vyo, vzo)
         dy[R_OUT] = vxo
         dy[R_OUT + 1] = vyo
         dy[R_OUT + 2] = vzo
@@ -178,69 +165,78 @@ def rhs_reduced(t, y, dy, par, rpar, kh, ch, dmg, sp_t, sp_v, ld_t, ld_v, loads)
 
 
 @jit
-def advance_reduced(y, t0, h, n_sub, n_samples, sample_dt, par, rpar, kh, ch, dmg, sp_t, sp_v,
-                    ld_t, ld_v, k1, k2, k3, k4, ytmp, loads, out, sub, info):
-    """
-    RK4 over n_samples sample intervals of n_sub steps; outputs as the full model's rows.
+def _record_reduced(y, k1, omega, base, outer_sensor, model, loads, out, row):
+    """Write one output row of the reduced model, laid out as the full model's (layout.O_*)."""
+    z = int(model.par[P_Z])
+    for k in range(3):
+        out[row, O_ACC + k] = k1[base + 3 + k]
+        out[row, O_ANG + k] = 0.0
+        out[row, O_POS + k] = y[R_IN + k] - y[R_OUT + k]
+    if not outer_sensor:
+        out[row, O_ANG + 2] = omega
+    out[row, O_SHAFT] = omega
+    out[row, O_CAGE] = 0.5 * omega * (1.0 - model.rpar[RP_GAMMA])
+    out[row, O_TILT] = 1.0
+    out[row, O_TILT + 1] = 0.0
+    out[row, O_TILT + 2] = 0.0
+    out[row, O_TILT + 3] = 0.0
+    out[row, O_TAU] = 0.0
+    for j in range(z):
+        out[row, O_QIN + j] = loads[j]
+        out[row, O_QIN + z + j] = loads[j]
 
-    ``sub`` (n_samples, n_sub, 3) receives the sensor ring's acceleration at the start of
-    every step (the input of the output's anti-alias filter).
+
+@jit
+def advance_reduced(y, block, model, cmd, stages, loads, output):
     """
-    z = int(par[P_Z])
+    RK4 over block.n_samples sample intervals of n_sub steps; outputs as the full model's rows.
+
+    y : (N_RED,) state, advanced in place; block : state.Block; model : state.ReducedArrays;
+    cmd : state.Commands; stages : state.Rk4Stages (each (N_RED,)); loads : (z,) ball loads;
+    output : state.Output, ``sub`` (n_samples, n_sub, 3) receives the sensor ring's
+    acceleration at the start of every step (the input of the output's anti-alias filter).
+    Returns the status (0 ok, 1 non-finite, 3 detached; ``output.info`` as advance_rk4's).
+    """
+    t0, h, n_sub, n_samples, sample_dt = (block.t0, block.h, block.n_sub, block.n_samples,
+                                          block.sample_dt)
+    k1, k2, k3, k4, ytmp = stages.k1, stages.k2, stages.k3, stages.k4, stages.ytmp
+    out, sub, info = output.out, output.sub, output.info
+    par = model.par
     n = y.shape[0]
     reset_info(info, n_samples)
     outer_sensor = int(par[P_SENSOR]) == 0
     base = R_OUT if outer_sensor else R_IN          # the sensor ring's state
-    gamma = rpar[RP_GAMMA]
     for row in range(n_samples):
         t_row = t0 + row * sample_dt
         for s in range(n_sub):
             t = t_row + s * h
-            omega = rhs_reduced(t, y, k1, par, rpar, kh, ch, dmg, sp_t, sp_v, ld_t, ld_v,
-                                loads)
+            omega = rhs_reduced(t, y, k1, model, cmd, loads)
             for k in range(3):
                 sub[row, s, k] = k1[base + 3 + k]
             if s == 0:
                 off = math.sqrt((y[R_IN] - y[R_OUT]) ** 2 + (y[R_IN + 1] - y[R_OUT + 1]) ** 2
                                 + (y[R_IN + 2] - y[R_OUT + 2]) ** 2)
                 if off > par[P_D]:
-                    info[0] = 3.0
-                    info[1] = t
-                    info[3] = row
-                    return 3
-                for k in range(3):
-                    out[row, O_ACC + k] = k1[base + 3 + k]
-                    out[row, O_ANG + k] = 0.0
-                    out[row, O_POS + k] = y[R_IN + k] - y[R_OUT + k]
-                if not outer_sensor:
-                    out[row, O_ANG + 2] = omega
-                out[row, O_SHAFT] = omega
-                out[row, O_CAGE] = 0.5 * omega * (1.0 - gamma)
-                out[row, O_TILT] = 1.0
-                out[row, O_TILT + 1] = 0.0
-                out[row, O_TILT + 2] = 0.0
-                out[row, O_TILT + 3] = 0.0
-                out[row, O_TAU] = 0.0
-                for j in range(z):
-                    out[row, O_QIN + j] = loads[j]
-                    out[row, O_QIN + z + j] = loads[j]
+                    info[INFO_STATUS] = STATUS_DETACHED
+                    info[INFO_TIME] = t
+                    info[INFO_ROWS] = row
+                    return STATUS_DETACHED
+                _record_reduced(y, k1, omega, base, outer_sensor, model, loads, out, row)
             for i in range(n):
                 ytmp[i] = y[i] + 0.5 * h * k1[i]
-            rhs_reduced(t + 0.5 * h, ytmp, k2, par, rpar, kh, ch, dmg, sp_t, sp_v, ld_t, ld_v,
-                        loads)
+            rhs_reduced(t + 0.5 * h, ytmp, k2, model, cmd, loads)
             for i in range(n):
                 ytmp[i] = y[i] + 0.5 * h * k2[i]
-            rhs_reduced(t + 0.5 * h, ytmp, k3, par, rpar, kh, ch, dmg, sp_t, sp_v, ld_t, ld_v,
-                        loads)
+            rhs_reduced(t + 0.5 * h, ytmp, k3, model, cmd, loads)
             for i in range(n):
                 ytmp[i] = y[i] + h * k3[i]
-            rhs_reduced(t + h, ytmp, k4, par, rpar, kh, ch, dmg, sp_t, sp_v, ld_t, ld_v, loads)
+            rhs_reduced(t + h, ytmp, k4, model, cmd, loads)
             for i in range(n):
                 y[i] += h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
                 if not math.isfinite(y[i]):
-                    info[0] = 1.0
-                    info[1] = t + h
-                    info[2] = i
-                    info[3] = row + 1
-                    return 1
-    return 0
+                    info[INFO_STATUS] = STATUS_NONFINITE
+                    info[INFO_TIME] = t + h
+                    info[INFO_WHERE] = i
+                    info[INFO_ROWS] = row + 1
+                    return STATUS_NONFINITE
+    return STATUS_OK

@@ -29,26 +29,41 @@ rollers, a cone for tapered ones, a circular arc of radius R for spherical ones)
   sampled at two points near its ends (Palmgren law for half the length each, cage
   modulus), lubricated friction as for balls.
 
-Layout of the roller block of ``par`` (from ``par[P_RBASE]``): see the R_* offsets below.
+Layout of the roller block of ``par`` (from ``par[P_RBASE]``): the R_*, RF_*, LF_* and FF_*
+offsets of :mod:`layout`.
 """
 
 import math
 
 from ._jit import jit
-from .damage import ring_damage_row, spall_profile, wrap_angle
+from .bodies import apply_pair, cross
+from .damage import element_damage, ring_damage_row
 from .layout import (
     B_BALL0,
     B_CAGE,
-    DM_BALL,
-    DM_DEPTH,
-    DM_HALF,
-    DM_POS,
-    DM_SITE,
+    B_IN,
+    B_OUT,
+    DG_LOAD,
+    DG_RATE,
+    FF_NR,
+    FF_NZ,
+    FF_RE,
+    FF_RING,
+    FF_S,
+    FF_X0R,
+    FF_X0Z,
+    LF_R,
+    LF_S,
+    LF_W,
+    N_FLANGE_F,
+    N_LAM_F,
+    N_RACE_F,
     NB,
     P_CEFAC,
     P_FRIC,
     P_MUC,
     P_NDMG,
+    P_NRACE,
     P_PFAC,
     P_PKT_BASE,
     P_RBASE,
@@ -56,34 +71,33 @@ from .layout import (
     P_VSLIP,
     P_Z,
     P_ZROW,
+    R_FLK,
+    R_LAMOFF,
+    R_NFL,
+    R_NLAM,
+    R_PK,
+    R_PR1,
+    R_PR2,
+    R_PS1,
+    R_PS2,
+    R_PW,
+    R_RACE,
+    R_TA,
+    R_TB,
+    R_TC,
+    R_TD,
+    RF_KIND,
+    RF_KL,
+    RF_P1,
+    RF_P2,
+    RF_P3,
+    RF_P4,
     S_R,
     S_V,
-    SITE_BALL,
     SITE_INNER,
     SITE_OUTER,
+    VI_V,
 )
-
-# Offsets inside the roller block.
-R_NLAM = 0         # number of laminae
-R_TA = 2           # eq. 6 coefficients A, B (s/m), C (s/m), D
-R_TB = 3
-R_TC = 4
-R_TD = 5
-R_NFL = 6          # number of flange faces
-R_PW = 7           # half the pocket play (m): a wall is r(s) + R_PW from the pocket's centre plane
-R_PK = 8           # Palmgren constant of one pocket sample point (N/m^(10/9))
-R_PS1 = 9          # axial coordinates s of the two pocket sample points (m)
-R_PS2 = 10
-R_PR1 = 11         # roller radius at the two pocket sample points (m)
-R_PR2 = 12
-R_FLK = 13         # Hertz constant of the roller end on a flange (N/m^1.5)
-R_LAMOFF = 14      # offset of the laminae in the block (after the raceway entries)
-R_RACE = 16        # raceway entries: per row (paper 3.3) inner then outer, N_RACE_F fields
-N_RACE_F = 6       # [kind (0 line, 1 arc), x0_rho or c_rho, x0_z or c_z, n_rho or R, n_z, K_L]
-N_LAM_F = 3        # laminae (from R_LAMOFF): [s_k, r_k, w_k / L_w] each
-N_FLANGE_F = 7     # [ring body, s of the end sphere's centre, x0_rho, x0_z, n_rho, n_z, r_e]
-# Axial coordinates s are measured from the roller's centre of mass (the body origin), which
-# for a tapered roller lies off its mid-length.
 
 
 def roller_block_size(n_lam: int, n_flange: int, n_row: int = 1) -> int:
@@ -120,23 +134,6 @@ def _relative_velocity(y, wg, b1, c1x, c1y, c1z, b2, c2x, c2y, c2z):
             - (y[o2 + 1] + wg[b2, 2] * c2x - wg[b2, 0] * c2z),
             y[o1 + 2] + wg[b1, 0] * c1y - wg[b1, 1] * c1x
             - (y[o2 + 2] + wg[b2, 0] * c2y - wg[b2, 1] * c2x))
-
-
-@jit
-def _apply(frc, mom, bj, ring, fbx, fby, fbz, cbx, cby, cbz, crx, cry, crz):
-    """Force F on body bj at its offset c_b, -F on ``ring`` at its offset c_r."""
-    frc[bj, 0] += fbx
-    frc[bj, 1] += fby
-    frc[bj, 2] += fbz
-    mom[bj, 0] += cby * fbz - cbz * fby
-    mom[bj, 1] += cbz * fbx - cbx * fbz
-    mom[bj, 2] += cbx * fby - cby * fbx
-    frc[ring, 0] -= fbx
-    frc[ring, 1] -= fby
-    frc[ring, 2] -= fbz
-    mom[ring, 0] -= cry * fbz - crz * fby
-    mom[ring, 1] -= crz * fbx - crx * fbz
-    mom[ring, 2] -= crx * fby - cry * fbx
 
 
 @jit
@@ -207,155 +204,215 @@ def _surface_contact(par, rb, y, rot, wg, frc, mom, bj, ring, ax, ay, az, s, r_s
         fbx += ft * sx
         fby += ft * sy
         fbz += ft * sz
-    _apply(frc, mom, bj, ring, fbx, fby, fbz, cbx, cby, cbz, crx, cry, crz)
+    apply_pair(frc, mom, bj, ring, (fbx, fby, fbz), cross(cbx, cby, cbz, fbx, fby, fbz),
+               cross(crx, cry, crz, fbx, fby, fbz))
     return delta, ddelta, q
 
 
 @jit
-def roller_contacts(y, par, dmg, vimp, diag, rot, wg, frc, mom, race_ring0, race_ring1):
+def _roller_races(y, model, work, j, row):
     """
-    Apply all roller-raceway, roller-flange and roller-pocket contacts.
+    Roller j's laminae on its inner and outer raceway (paper 2.1 and 3.1, eq. 1 and 6).
 
-    Fills ``diag`` like the ball contacts: contact ic = race z + j (race 0 inner, 1 outer),
-    pockets at 2 z + j; deflection (deepest lamina), rate (at the deepest lamina), total load.
-    Roller j belongs to row j // z_row (rigid coupling: shared rings and cage, each row with
-    its own raceway entries).
+    Each lamina k carries Palmgren's law (w_k / L_w) K_L delta_k^(10/9) (Harris & Kotzalas,
+    Essential Concepts, eq. 6.50), damped by eq. 1 per roller-race pair, with the eq. 6
+    traction (:func:`_surface_contact`); eq. 10 subtracts the race defect at the roller's
+    azimuth and the roller defect at the contact direction from every lamina. Writes the
+    deepest lamina's deflection (m) and rate (m/s) and the total load (N) to work.diag at
+    race z + j (race 0 inner, 1 outer).
     """
+    par, dmg = model.par, model.dmg
+    vimp, diag, rot, frc, mom, wg = (work.vimp, work.diag, work.rot, work.frc, work.mom,
+                                     work.wg)
     z = int(par[P_Z])
+    nc = (int(par[P_NRACE]) + 1) * z
     rb = int(par[P_RBASE])
     n_lam = int(par[rb + R_NLAM])
     lam0 = rb + int(par[rb + R_LAMOFF])
-    z_row = int(par[P_ZROW])
     fric = par[P_FRIC]
     cefac = par[P_CEFAC]
     floor = par[P_VIMP]
     ndmg = int(par[P_NDMG])
     ten9 = 10.0 / 9.0
+    bj = B_BALL0 + j
+    ob = bj * NB
+    ax, ay, az = rot[bj, 0, 2], rot[bj, 1, 2], rot[bj, 2, 2]
+    for race in range(2):
+        ring = B_IN if race == 0 else B_OUT
+        orr = ring * NB
+        ro = rb + R_RACE + (2 * row + race) * N_RACE_F
+        kind, p1, p2 = par[ro + RF_KIND], par[ro + RF_P1], par[ro + RF_P2]
+        p3, p4 = par[ro + RF_P3], par[ro + RF_P4]
+        k_l = par[ro + RF_KL]
+        ic = race * z + j
+        # Damage depth at the roller's azimuth in the ring frame (eq. 10), and on the
+        # roller at the azimuth of the contact direction about its axis.
+        h = 0.0
+        if ndmg > 0:
+            dxg = y[ob + S_R] - y[orr + S_R]
+            dyg = y[ob + S_R + 1] - y[orr + S_R + 1]
+            dzg = y[ob + S_R + 2] - y[orr + S_R + 2]
+            lx = rot[ring, 0, 0] * dxg + rot[ring, 1, 0] * dyg + rot[ring, 2, 0] * dzg
+            ly = rot[ring, 0, 1] * dxg + rot[ring, 1, 1] * dyg + rot[ring, 2, 1] * dzg
+            site = SITE_INNER if race == 0 else SITE_OUTER
+            h = ring_damage_row(dmg, ndmg, site, row, math.atan2(ly, lx))
+            # Roller defect: direction from the roller towards this ring's centre line
+            # (inner) or away from it (outer), in the roller frame.
+            gx = -dxg if race == 0 else dxg
+            gy = -dyg if race == 0 else dyg
+            ux = rot[bj, 0, 0] * gx + rot[bj, 1, 0] * gy
+            uy = rot[bj, 0, 1] * gx + rot[bj, 1, 1] * gy
+            h += element_damage(dmg, ndmg, j, math.atan2(uy, ux))
+        # eq. 1 damping factor of this roller-race pair (impact velocity latched by the
+        # stepper on the deepest lamina of the previous evaluation).
+        damp = cefac / max(vimp[VI_V, ic], floor)
+        d_max = -1e30
+        rate_max = 0.0
+        total = 0.0
+        for k in range(n_lam):
+            lo = lam0 + k * N_LAM_F
+            s_k, r_k, w_k = par[lo + LF_S], par[lo + LF_R], par[lo + LF_W]
+            d, dd, q = _surface_contact(par, rb, y, rot, wg, frc, mom, bj, ring, ax, ay,
+                                        az, s_k, r_k - h, kind, p1, p2, p3, p4,
+                                        k_l * w_k, ten9, damp, fric, False)
+            total += q
+            if d > d_max:
+                d_max = d
+                rate_max = dd
+        diag[ic] = d_max
+        diag[DG_RATE * nc + ic] = rate_max
+        diag[DG_LOAD * nc + ic] = total
+
+
+@jit
+def _roller_flanges(y, model, work, j):
+    """
+    Roller j's ends on the flange faces (ribs): Hertz point contact, n = 3/2, eq. 6 friction.
+
+    The roller end is a sphere of radius r_e; damping eq. 1 at the impact-velocity floor.
+    """
+    par = model.par
+    rot, frc, mom, wg = work.rot, work.frc, work.mom, work.wg
+    rb = int(par[P_RBASE])
+    n_lam = int(par[rb + R_NLAM])
+    lam0 = rb + int(par[rb + R_LAMOFF])
+    bj = B_BALL0 + j
+    ax, ay, az = rot[bj, 0, 2], rot[bj, 1, 2], rot[bj, 2, 2]
+    n_fl = int(par[rb + R_NFL])
+    fo0 = lam0 + N_LAM_F * n_lam
+    for f in range(n_fl):
+        fo = fo0 + f * N_FLANGE_F
+        ring = int(par[fo + FF_RING])
+        _surface_contact(par, rb, y, rot, wg, frc, mom, bj, ring, ax, ay, az, par[fo + FF_S],
+                         par[fo + FF_RE], 0.0, par[fo + FF_X0R], par[fo + FF_X0Z],
+                         par[fo + FF_NR], par[fo + FF_NZ], par[rb + R_FLK], 1.5,
+                         par[P_CEFAC] / par[P_VIMP], par[P_FRIC], True)
+
+
+@jit
+def _roller_pocket(y, model, work, j, k_row):
+    """
+    Roller j in its prism pocket (pocket k_row of its row): two walls, two sample points.
+
+    The walls are normal to the cage's tangential direction at the pocket; each side is
+    sampled at two points near the roller's ends (Palmgren's law for half the length each,
+    the cage's modulus) with eq. 1 damping and lubricated friction mu_c Q s / sqrt(s^2 +
+    v_s^2), as for balls. Writes the deepest point's deflection (m) and rate (m/s) and the
+    total load (N) to work.diag at 2 z + j.
+    """
+    par = model.par
+    vimp, diag, rot, frc, mom, wg = (work.vimp, work.diag, work.rot, work.frc, work.mom,
+                                     work.wg)
+    z = int(par[P_Z])
+    nc = (int(par[P_NRACE]) + 1) * z
+    rb = int(par[P_RBASE])
+    fric = par[P_FRIC]
+    floor = par[P_VIMP]
+    ten9 = 10.0 / 9.0
+    bj = B_BALL0 + j
+    ob = bj * NB
+    ax, ay, az = rot[bj, 0, 2], rot[bj, 1, 2], rot[bj, 2, 2]
+    oc = B_CAGE * NB
+    pk = int(par[P_PKT_BASE]) + 2 * k_row       # (cos, sin) of the pocket's angle
+    tlx, tly = -par[pk + 1], par[pk]
+    # Tangential direction of this pocket, global.
+    tx = rot[B_CAGE, 0, 0] * tlx + rot[B_CAGE, 0, 1] * tly
+    ty = rot[B_CAGE, 1, 0] * tlx + rot[B_CAGE, 1, 1] * tly
+    tz = rot[B_CAGE, 2, 0] * tlx + rot[B_CAGE, 2, 1] * tly
+    icp = 2 * z + j
+    d_max = -1e30
+    rate_max = 0.0
+    total = 0.0
+    for side in range(2):
+        s_p = par[rb + R_PS1] if side == 0 else par[rb + R_PS2]
+        r_p = par[rb + R_PR1] if side == 0 else par[rb + R_PR2]
+        px = y[ob + S_R] + s_p * ax - y[oc + S_R]
+        py = y[ob + S_R + 1] + s_p * ay - y[oc + S_R + 1]
+        pz = y[ob + S_R + 2] + s_p * az - y[oc + S_R + 2]
+        # Signed distance from the pocket's centre plane (through the cage axis).
+        lx = rot[B_CAGE, 0, 0] * px + rot[B_CAGE, 1, 0] * py + rot[B_CAGE, 2, 0] * pz
+        ly = rot[B_CAGE, 0, 1] * px + rot[B_CAGE, 1, 1] * py + rot[B_CAGE, 2, 1] * pz
+        tau = lx * tlx + ly * tly
+        sg = 1.0 if tau >= 0.0 else -1.0
+        nx, ny, nz = sg * tx, sg * ty, sg * tz
+        an = ax * nx + ay * ny + az * nz
+        delta = abs(tau) + r_p * math.sqrt(max(1.0 - an * an, 0.0)) - r_p - par[rb + R_PW]
+        perp = math.sqrt(max(1.0 - an * an, 0.0))
+        ux = (nx - an * ax) / perp
+        uy = (ny - an * ay) / perp
+        uz = (nz - an * az) / perp
+        cbx, cby, cbz = s_p * ax + r_p * ux, s_p * ay + r_p * uy, s_p * az + r_p * uz
+        ccx = y[ob + S_R] - y[oc + S_R] + cbx
+        ccy = y[ob + S_R + 1] - y[oc + S_R + 1] + cby
+        ccz = y[ob + S_R + 2] - y[oc + S_R + 2] + cbz
+        sx, sy, sz = _relative_velocity(y, wg, bj, cbx, cby, cbz, B_CAGE, ccx, ccy, ccz)
+        sn = sx * nx + sy * ny + sz * nz
+        if delta > d_max:
+            d_max = delta
+            rate_max = sn
+        if delta <= 0.0:
+            continue
+        q = par[rb + R_PK] * delta ** ten9
+        q *= 1.0 + par[P_PFAC] * sn / max(vimp[VI_V, icp], floor)
+        if q <= 0.0:
+            continue
+        total += q
+        fbx, fby, fbz = -q * nx, -q * ny, -q * nz
+        if fric > 0.5 and par[P_MUC] > 0.0:
+            sx, sy, sz = sx - sn * nx, sy - sn * ny, sz - sn * nz
+            slip = math.sqrt(sx * sx + sy * sy + sz * sz)
+            vs = par[P_VSLIP]
+            ft = -par[P_MUC] * q / math.sqrt(slip * slip + vs * vs)
+            fbx += ft * sx
+            fby += ft * sy
+            fbz += ft * sz
+        apply_pair(frc, mom, bj, B_CAGE, (fbx, fby, fbz), cross(cbx, cby, cbz, fbx, fby, fbz),
+                   cross(ccx, ccy, ccz, fbx, fby, fbz))
+    diag[icp] = d_max
+    diag[DG_RATE * nc + icp] = rate_max
+    diag[DG_LOAD * nc + icp] = total
+
+
+@jit
+def roller_contacts(y, model, work):
+    """
+    Apply all roller-raceway, roller-flange and roller-pocket contacts.
+
+    model : state.ModelArrays; work : state.Scratch. Fills ``work.diag`` like the ball
+    contacts: contact ic = race z + j (race 0 inner, 1 outer), pockets at 2 z + j;
+    deflection (deepest lamina), rate (at the deepest lamina), total load. Roller j belongs
+    to row j // z_row (rigid coupling: shared rings and cage, each row with its own raceway
+    entries).
+    """
+    par = model.par
+    z = int(par[P_Z])
+    z_row = int(par[P_ZROW])
     row, k_row = 0, -1
     for j in range(z):
         k_row += 1                       # row j // z_row and place k_row in it, by counting
         if k_row == z_row:
             k_row = 0
             row += 1
-        bj = B_BALL0 + j
-        ob = bj * NB
-        ax, ay, az = rot[bj, 0, 2], rot[bj, 1, 2], rot[bj, 2, 2]
-        for race in range(2):
-            ring = race_ring0 if race == 0 else race_ring1
-            orr = ring * NB
-            ro = rb + R_RACE + (2 * row + race) * N_RACE_F
-            kind, p1, p2, p3, p4 = par[ro], par[ro + 1], par[ro + 2], par[ro + 3], par[ro + 4]
-            k_l = par[ro + 5]
-            ic = race * z + j
-            # Damage depth at the roller's azimuth in the ring frame (eq. 10), and on the
-            # roller at the azimuth of the contact direction about its axis.
-            h = 0.0
-            if ndmg > 0:
-                dxg = y[ob + S_R] - y[orr + S_R]
-                dyg = y[ob + S_R + 1] - y[orr + S_R + 1]
-                dzg = y[ob + S_R + 2] - y[orr + S_R + 2]
-                lx = rot[ring, 0, 0] * dxg + rot[ring, 1, 0] * dyg + rot[ring, 2, 0] * dzg
-                ly = rot[ring, 0, 1] * dxg + rot[ring, 1, 1] * dyg + rot[ring, 2, 1] * dzg
-                site = SITE_INNER if race == 0 else SITE_OUTER
-                h = ring_damage_row(dmg, ndmg, site, row, math.atan2(ly, lx))
-                # Roller defect: direction from the roller towards this ring's centre line
-                # (inner) or away from it (outer), in the roller frame.
-                gx = -dxg if race == 0 else dxg
-                gy = -dyg if race == 0 else dyg
-                ux = rot[bj, 0, 0] * gx + rot[bj, 1, 0] * gy
-                uy = rot[bj, 0, 1] * gx + rot[bj, 1, 1] * gy
-                az_b = math.atan2(uy, ux)
-                for k in range(ndmg):
-                    if int(dmg[k, DM_SITE]) == SITE_BALL and int(dmg[k, DM_BALL]) == j:
-                        h += spall_profile(wrap_angle(az_b - dmg[k, DM_POS]), dmg[k, DM_HALF],
-                                           dmg[k, DM_DEPTH])
-            # eq. 1 damping factor of this roller-race pair (impact velocity latched by the
-            # stepper on the deepest lamina of the previous evaluation).
-            damp = cefac / max(vimp[0, ic], floor)
-            d_max = -1e30
-            rate_max = 0.0
-            total = 0.0
-            for k in range(n_lam):
-                lo = lam0 + k * N_LAM_F
-                s_k, r_k, w_k = par[lo], par[lo + 1], par[lo + 2]
-                d, dd, q = _surface_contact(par, rb, y, rot, wg, frc, mom, bj, ring, ax, ay,
-                                            az, s_k, r_k - h, kind, p1, p2, p3, p4,
-                                            k_l * w_k, ten9, damp, fric, False)
-                total += q
-                if d > d_max:
-                    d_max = d
-                    rate_max = dd
-            diag[ic] = d_max
-            diag[3 * z + ic] = rate_max
-            diag[6 * z + ic] = total
-
-        # Flanges (ribs).
-        n_fl = int(par[rb + R_NFL])
-        fo0 = lam0 + N_LAM_F * n_lam
-        for f in range(n_fl):
-            fo = fo0 + f * N_FLANGE_F
-            ring = int(par[fo])
-            s_e = par[fo + 1]
-            _surface_contact(par, rb, y, rot, wg, frc, mom, bj, ring, ax, ay, az, s_e,
-                             par[fo + 6], 0.0, par[fo + 2], par[fo + 3], par[fo + 4],
-                             par[fo + 5], par[rb + R_FLK], 1.5, cefac / floor, fric, True)
-
-        # Prism pocket: two walls normal to the cage's tangential direction at the roller.
-        oc = B_CAGE * NB
-        pk = int(par[P_PKT_BASE]) + 2 * k_row       # (cos, sin) of the pocket's angle
-        tlx, tly = -par[pk + 1], par[pk]
-        # Tangential direction of this pocket, global.
-        tx = rot[B_CAGE, 0, 0] * tlx + rot[B_CAGE, 0, 1] * tly
-        ty = rot[B_CAGE, 1, 0] * tlx + rot[B_CAGE, 1, 1] * tly
-        tz = rot[B_CAGE, 2, 0] * tlx + rot[B_CAGE, 2, 1] * tly
-        icp = 2 * z + j
-        d_max = -1e30
-        rate_max = 0.0
-        total = 0.0
-        for side in range(2):
-            s_p = par[rb + R_PS1] if side == 0 else par[rb + R_PS2]
-            r_p = par[rb + R_PR1] if side == 0 else par[rb + R_PR2]
-            px = y[ob + S_R] + s_p * ax - y[oc + S_R]
-            py = y[ob + S_R + 1] + s_p * ay - y[oc + S_R + 1]
-            pz = y[ob + S_R + 2] + s_p * az - y[oc + S_R + 2]
-            # Signed distance from the pocket's centre plane (through the cage axis).
-            lx = rot[B_CAGE, 0, 0] * px + rot[B_CAGE, 1, 0] * py + rot[B_CAGE, 2, 0] * pz
-            ly = rot[B_CAGE, 0, 1] * px + rot[B_CAGE, 1, 1] * py + rot[B_CAGE, 2, 1] * pz
-            tau = lx * tlx + ly * tly
-            sg = 1.0 if tau >= 0.0 else -1.0
-            nx, ny, nz = sg * tx, sg * ty, sg * tz
-            an = ax * nx + ay * ny + az * nz
-            delta = abs(tau) + r_p * math.sqrt(max(1.0 - an * an, 0.0)) - r_p - par[rb + R_PW]
-            perp = math.sqrt(max(1.0 - an * an, 0.0))
-            ux = (nx - an * ax) / perp
-            uy = (ny - an * ay) / perp
-            uz = (nz - an * az) / perp
-            cbx, cby, cbz = s_p * ax + r_p * ux, s_p * ay + r_p * uy, s_p * az + r_p * uz
-            ccx = y[ob + S_R] - y[oc + S_R] + cbx
-            ccy = y[ob + S_R + 1] - y[oc + S_R + 1] + cby
-            ccz = y[ob + S_R + 2] - y[oc + S_R + 2] + cbz
-            sx, sy, sz = _relative_velocity(y, wg, bj, cbx, cby, cbz, B_CAGE, ccx, ccy, ccz)
-            sn = sx * nx + sy * ny + sz * nz
-            if delta > d_max:
-                d_max = delta
-                rate_max = sn
-            if delta <= 0.0:
-                continue
-            q = par[rb + R_PK] * delta ** ten9
-            q *= 1.0 + par[P_PFAC] * sn / max(vimp[0, icp], floor)
-            if q <= 0.0:
-                continue
-            total += q
-            fbx, fby, fbz = -q * nx, -q * ny, -q * nz
-            if fric > 0.5 and par[P_MUC] > 0.0:
-                sx, sy, sz = sx - sn * nx, sy - sn * ny, sz - sn * nz
-                slip = math.sqrt(sx * sx + sy * sy + sz * sz)
-                vs = par[P_VSLIP]
-                ft = -par[P_MUC] * q / math.sqrt(slip * slip + vs * vs)
-                fbx += ft * sx
-                fby += ft * sy
-                fbz += ft * sz
-            _apply(frc, mom, bj, B_CAGE, fbx, fby, fbz, cbx, cby, cbz, ccx, ccy, ccz)
-        diag[icp] = d_max
-        diag[3 * z + icp] = rate_max
-        diag[6 * z + icp] = total
+        _roller_races(y, model, work, j, row)
+        _roller_flanges(y, model, work, j)
+        _roller_pocket(y, model, work, j, k_row)

@@ -16,6 +16,7 @@ import numpy as np
 
 from ..errors import ModelError
 from ..kernels import layout as L
+from ..kernels.state import ModelArrays
 from ..spec.schema import BearingSpec
 from . import hertz
 from .roller import RollerGeometry, axially_located, roller_geometry
@@ -95,6 +96,11 @@ class Model(NamedTuple):
     # Flexible row coupling: rows 1..p-1 have their own ring and cage bodies after the balls
     # (layout.P_FLEX); nbody = mass.size is then 3 + z + 3 (p - 1).
     flexible: bool = False
+
+    def arrays(self, par: np.ndarray | None = None) -> ModelArrays:
+        """Return the constant arrays the kernels take (par replaced by ``par`` if given)."""
+        return ModelArrays(self.par if par is None else par, self.mass, self.inertia, self.kh,
+                           self.ch, self.dmg)
 
 
 def _annulus_inertia(m: float, r_in: float, r_out: float, width: float) -> tuple:

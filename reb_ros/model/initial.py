@@ -342,6 +342,7 @@ def arch_midpoints(model: Model, u: np.ndarray, psi: np.ndarray,
 
 def _static_evaluator(model: Model, force: np.ndarray, moment: np.ndarray | None = None):
     """Return a frictionless, undamped right-hand side at rest with ``force`` on the ring."""
+    from ..kernels.state import Commands, scratch
     from ..kernels.stepper import evaluate
 
     z = model.z
@@ -351,20 +352,17 @@ def _static_evaluator(model: Model, force: np.ndarray, moment: np.ndarray | None
     par[L.P_PFAC] = 0.0
     par[L.P_MAXPEN] = np.inf
     nbody = 3 + z
-    work = (np.zeros((nbody, 3, 3)), np.zeros((nbody, 3)), np.zeros((nbody, 3)),
-            np.zeros((nbody, 3)))
-    diag = np.zeros(L.n_diag(z, model.n_race))
-    vimp = np.zeros((2, L.n_contacts(z, model.n_race)))
-    vimp[0] = par[L.P_VIMP]
-    sp_t, sp_v = np.zeros(1), np.zeros((1, 1))
-    ld_t = np.zeros(1)
+    vimp = np.zeros((L.N_VI, L.n_contacts(z, model.n_race)))
+    vimp[L.VI_V] = par[L.P_VIMP]
+    work = scratch(nbody, vimp, np.zeros(L.n_diag(z, model.n_race)))
+    arrays = model.arrays(par)
     mom = np.zeros(3) if moment is None else np.asarray(moment, dtype=float)
     ld_v = np.concatenate([np.asarray(force, dtype=float), mom]).reshape(1, 6)
+    commands = Commands(np.zeros(1), np.zeros((1, 1)), np.zeros(1), ld_v)
 
     def run(s: np.ndarray, dy: np.ndarray) -> np.ndarray:
-        evaluate(0.0, s, dy, par, model.mass, model.inertia, model.kh, model.ch, model.dmg,
-                 sp_t, sp_v, ld_t, ld_v, vimp, diag, *work)
-        return diag
+        evaluate(0.0, s, dy, arrays, commands, work)
+        return work.diag
 
     return run
 

@@ -272,6 +272,7 @@ def roller_initial_state(model, force: np.ndarray, omega: float, load_azimuth: f
     """
     from scipy.optimize import root
 
+    from ..kernels.state import Commands, scratch
     from ..kernels.stepper import evaluate
 
     geo = model.roller
@@ -329,16 +330,13 @@ def roller_initial_state(model, force: np.ndarray, omega: float, load_azimuth: f
     spar[L.P_PFAC] = 0.0
     spar[L.P_MAXPEN] = np.inf
     nbody = 3 + z
-    rot = np.zeros((nbody, 3, 3))
-    frc = np.zeros((nbody, 3))
-    mom = np.zeros((nbody, 3))
-    wg = np.zeros((nbody, 3))
-    diag = np.zeros(L.n_diag(z))
-    vimp = np.zeros((2, 3 * z))
-    vimp[0] = par[L.P_VIMP]
-    sp_t, sp_v = np.zeros(1), np.zeros((1, 1))
-    ld_t = np.zeros(1)
+    vimp = np.zeros((L.N_VI, L.n_contacts(z)))
+    vimp[L.VI_V] = par[L.P_VIMP]
+    work = scratch(nbody, vimp, np.zeros(L.n_diag(z)))
+    diag = work.diag
+    arrays = model.arrays(spar)
     ld_v = np.concatenate([np.asarray(force, dtype=float), np.zeros(3)]).reshape(1, 6)
+    commands = Commands(np.zeros(1), np.zeros((1, 1)), np.zeros(1), ld_v)
     base = y.copy()
     for b in range(nbody):
         base[b * L.NB + L.S_V:b * L.NB + L.S_V + 6] = 0.0
@@ -370,15 +368,14 @@ def roller_initial_state(model, force: np.ndarray, omega: float, load_azimuth: f
 
     def residual(x):
         s = state(x)
-        evaluate(0.0, s, dy, spar, model.mass, model.inertia, model.kh, model.ch, model.dmg,
-                 sp_t, sp_v, ld_t, ld_v, vimp, diag, rot, frc, mom, wg)
+        evaluate(0.0, s, dy, arrays, commands, work)
         r = [model.mass[L.B_IN] * dy[oi + L.S_V + k] for k in ring_dofs]
         if len(ring_dofs) == 2:
             r.append(x[2])                     # keeps the held translation at zero
         for j in range(z):
             b = L.B_BALL0 + j
             k0 = 3 + per * j
-            f = frc[b]
+            f = work.frc[b]
             # The holding spring is anchored to the inner ring (an unloaded roller follows
             # it; anchored to its start it would press on the ring's flanges).
             anchor_r = float(np.asarray(x[:3]) @ e_rhos[j])
@@ -386,7 +383,7 @@ def roller_initial_state(model, force: np.ndarray, omega: float, load_azimuth: f
             r.append(float(f[2]) - k_reg[j] * (x[k0 + 1] - x[2]) * scale)
             if tilt:
                 t = np.array([-e_rhos[j][1], e_rhos[j][0], 0.0])
-                r.append(float(mom[b] @ t) / (0.5 * d) - k_reg[j] * x[k0 + 2] * scale)
+                r.append(float(work.mom[b] @ t) / (0.5 * d) - k_reg[j] * x[k0 + 2] * scale)
         return np.asarray(r) / f_scale
 
     x = np.zeros(3 + per * z)

@@ -51,10 +51,10 @@ def counters(sim) -> dict[str, int]:
     """Return the solver's work counters (the imex stepper's Newton counts too)."""
     c = {'steps': sim.counters.steps, 'rhs_evaluations': sim.counters.rhs_evaluations,
          'samples': sim.counters.samples, 'n_sub': sim.n_sub}
-    newton = getattr(sim, 'newton', None)
-    if newton is not None:
-        c.update(newton_iterations=int(newton[0]), newton_max=int(newton[1]),
-                 newton_unconverged=int(newton[2]))
+    if hasattr(sim.counters, 'newton_iterations'):
+        c.update(newton_iterations=sim.counters.newton_iterations,
+                 newton_max=sim.counters.newton_max,
+                 newton_unconverged=sim.counters.newton_unconverged)
     return c
 
 
