@@ -18,7 +18,6 @@ import pytest
 from reb_ros.errors import IntegrationError, ModelError
 from reb_ros.kernels import layout as L
 from reb_ros.kernels.imex import _energy, solve_ball
-from reb_ros.kernels.state import imex_work
 from reb_ros.model.build import Defect, build
 from reb_ros.model.initial import initial_state
 from reb_ros.sim.simulator import RunConfig, Simulator, constant, resolve_method
@@ -52,9 +51,10 @@ def random_table(rng, v_ref, open_second=False):
 
 
 def energy(tc, x, b, h, hess=True):
-    wk = imex_work(1, 1, 2)
-    e = _energy(tc, 0, 2, R_BALL, x, b, M_BALL, I_BALL, h, wk, 1 if hess else 0)
-    return e, wk.g6, np.triu(wk.hm) + np.triu(wk.hm, 1).T, wk.fc
+    g, hm = np.zeros(6), np.zeros((6, 6))
+    fc, lin = np.zeros((2, 4)), np.zeros((2, 8))
+    e = _energy(tc, 0, 2, R_BALL, x, b, M_BALL, I_BALL, h, g, hm, fc, lin, 1 if hess else 0)
+    return e, g, np.triu(hm) + np.triu(hm, 1).T, fc
 
 
 def ball_residual(tc, x, b, h):
@@ -101,9 +101,10 @@ def test_solve_satisfies_backward_euler_however_stiff_the_traction(v_ref, open_s
     h = 5e-6
     b = rng.normal(size=6) * 0.05
     x = b.copy()
-    wk = imex_work(1, 1, 2)
-    its = solve_ball(tc, 0, 2, R_BALL, b, x, M_BALL, I_BALL, h, wk, 0.03 * v_ref)
-    fc = wk.fc
+    g, hm, dx, xt = np.zeros(6), np.zeros((6, 6)), np.zeros(6), np.zeros(6)
+    fc, lin = np.zeros((2, 4)), np.zeros((2, 8))
+    its = solve_ball(tc, 0, 2, R_BALL, b, x, M_BALL, I_BALL, h, g, hm, fc, lin, dx, xt,
+                     0.03 * v_ref)
     assert its <= 60
     res = ball_residual(tc, x, b, h)
     # Residual against the size of one impulse (the normal force alone is ~ h * 100 N).

@@ -1,5 +1,5 @@
 """
-The one numba decorator of the package: cached, GIL released, no fastmath.
+The numba decorators of the package: cached, GIL released, no fastmath, no reference counting.
 
 fastmath stays off: the contact laws have branches on the sign of the deflection and NaN
 checks that fastmath would remove.
@@ -35,4 +35,17 @@ def _cache_dir() -> str:
 
 config.CACHE_DIR = _cache_dir()
 
-jit = numba.njit(cache=True, nogil=True, fastmath=False, error_model='numpy')
+# _nrt=False: no reference counting in the kernels. They allocate nothing (every array
+# comes from the caller, which holds it for the call), and with it every array a function
+# binds (an argument, a NamedTuple member, an inlined callee's argument) costs an atomic
+# increment and decrement that LLVM does not remove where the function branches: measured
+# on the right-hand side split into contact families, 115 such pairs per evaluation and an
+# ER16K RK4 step 16 % slower than the one-function right-hand side; with _nrt=False none.
+jit = numba.njit(cache=True, nogil=True, fastmath=False, error_model='numpy', _nrt=False)
+
+# The same, inlined into every caller at numba IR level: for the pieces of a kernel split out
+# for reading (one contact family, one contact), so that the split adds no call (a call that
+# LLVM does not inline passes every array of a NamedTuple argument as separate machine
+# arguments).
+inline = numba.njit(cache=True, nogil=True, fastmath=False, error_model='numpy', _nrt=False,
+                    inline='always')

@@ -7,7 +7,7 @@ right-hand side (:mod:`rhs`), the rollers (:mod:`roller`) and the steppers share
 
 import math
 
-from ._jit import jit
+from ._jit import inline, jit
 from .layout import B_IN, NB, P_FLEX, P_NROW, P_Z, S_Q, S_R, S_V, S_W
 
 
@@ -87,7 +87,7 @@ def rotation_vector(qw, qx, qy, qz):
     return fac * qx, fac * qy, fac * qz
 
 
-@jit
+@inline
 def relative_motion(y, a, b):
     """Return body b's centre minus body a's: position (3, m) and velocity (3, m/s)."""
     oa, ob = a * NB, b * NB
@@ -96,7 +96,7 @@ def relative_motion(y, a, b):
             y[ob + S_V + 1] - y[oa + S_V + 1], y[ob + S_V + 2] - y[oa + S_V + 2])
 
 
-@jit
+@inline
 def apply_pair(frc, mom, a, b, f, m_a, m_b):
     """
     Add the force f (3, N) and moment m_a (3, N m) to body a, -f and -m_b to body b.
@@ -119,7 +119,7 @@ def apply_pair(frc, mom, a, b, f, m_a, m_b):
     mom[b, 2] -= m_b[2]
 
 
-@jit
+@inline
 def cross(ax, ay, az, bx, by, bz):
     """Return a x b."""
     return ay * bz - az * by, az * bx - ax * bz, ax * by - ay * bx

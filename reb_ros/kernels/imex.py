@@ -41,7 +41,7 @@ time (the call opens and closes with a half kick); inside it the velocities lag 
 
 import math
 
-from ._jit import jit
+from ._jit import inline, jit
 from .layout import (
     B_BALL0,
     B_IN,
@@ -262,14 +262,13 @@ def _contact_terms(tc, j, c, r_ball, x, h, g, hm, lin, hess):
 
 
 @jit
-def _energy(tc, j, nslot, r_ball, x, b, m, inert, h, wk, hess):
+def _energy(tc, j, nslot, r_ball, x, b, m, inert, h, g, hm, fc, lin, hess):
     """
-    Return E at x, with its gradient (wk.g6) and Hessian (wk.hm, upper triangle).
+    Return E at x, with its gradient (g) and Hessian (hm, upper triangle).
 
-    hess as in _contact_terms; wk.fc[c] gets contact c's force on the ball and drilling
-    moment (layout.FC_*), 0 if open.
+    hess as in _contact_terms; fc[c] gets contact c's force on the ball and drilling moment
+    (layout.FC_*), 0 if open.
     """
-    g, hm, fc, lin = wk.g6, wk.hm, wk.fc, wk.lin
     e = 0.0
     for k in range(3):
         dv = x[k] - b[k]
@@ -361,13 +360,15 @@ def _quat_advance(y, o, w1, w2, w3, h):
 
 
 @jit
-def solve_ball(tc, j, nslot, r_ball, b, x, m, inert, h, wk, tol):
+def solve_ball(tc, j, nslot, r_ball, b, x, m, inert, h, g, hm, fc, lin, dx, xt, tol):
     """
     Minimise E for ball j from the start x; return the Newton iterations used.
 
     tc : (z, n_race, N_TC) traction table; nslot its race contacts per ball; b, x : (6,)
     explicit kick and start (v m/s, w rad/s, bearing frame); m (kg), inert (kg m^2); h the
-    kick (s); wk : state.ImexWork (g6, hm, fc, lin, dx, xt used); tol (m/s).
+    kick (s); g, dx, xt (6,), hm (6, 6), fc (n_race, N_FC), lin (n_race, N_LIN) the work
+    arrays of state.ImexWork (g6, hm, fc, lin, dx, xt); tol (m/s). Plain arrays, not the
+    NamedTuple: this runs in the Newton loop, where every passed array costs.
     MAX_NEWTON + 1 if not converged. A Newton step that does not lower E enough (it overshoots a
     near-Coulomb law from a large slip) is replaced by the majorise-minimise step, which
     always lowers E. The last Newton step, once below tol (a few hundredths of v_ref), is
@@ -375,8 +376,7 @@ def solve_ball(tc, j, nslot, r_ball, b, x, m, inert, h, wk, tol):
     there, which satisfy the linearised backward-Euler equation exactly. The caller kicks the
     ball and the rings with fc, so the two impulses are equal and opposite.
     """
-    g, hm, dx, xt = wk.g6, wk.hm, wk.dx, wk.xt
-    e = _energy(tc, j, nslot, r_ball, x, b, m, inert, h, wk, 1)
+    e = _energy(tc, j, nslot, r_ball, x, b, m, inert, h, g, hm, fc, lin, 1)
     for it in range(MAX_NEWTON):
         _cholesky_solve(hm, g, dx)
         slope = 0.0
@@ -385,21 +385,21 @@ def solve_ball(tc, j, nslot, r_ball, b, x, m, inert, h, wk, tol):
             slope += g[k] * dx[k]
             step = max(step, abs(dx[k]) * (1.0 if k < 3 else r_ball))
         if step < tol:
-            _linear_update(tc, j, nslot, r_ball, wk.fc, wk.lin, dx)
+            _linear_update(tc, j, nslot, r_ball, fc, lin, dx)
             for k in range(6):
                 x[k] += dx[k]
             return it + 1
         for k in range(6):
             xt[k] = x[k] + dx[k]
-        e_new = _energy(tc, j, nslot, r_ball, xt, b, m, inert, h, wk, 1)
+        e_new = _energy(tc, j, nslot, r_ball, xt, b, m, inert, h, g, hm, fc, lin, 1)
         if e_new > e + 1e-4 * slope:
-            _energy(tc, j, nslot, r_ball, x, b, m, inert, h, wk, 2)
+            _energy(tc, j, nslot, r_ball, x, b, m, inert, h, g, hm, fc, lin, 2)
             _cholesky_solve(hm, g, dx)
             alpha = 1.0
             for _ in range(30):             # a safeguard: the full step lowers E already
                 for k in range(6):
                     xt[k] = x[k] + alpha * dx[k]
-                e_new = _energy(tc, j, nslot, r_ball, xt, b, m, inert, h, wk, 1)
+                e_new = _energy(tc, j, nslot, r_ball, xt, b, m, inert, h, g, hm, fc, lin, 1)
                 if e_new <= e:
                     break
                 alpha *= 0.5
@@ -415,7 +415,7 @@ def _extrapolated(tprev, j, k):
     return 3.0 * (tprev[j, TP_F1 + k] - tprev[j, TP_F2 + k]) + tprev[j, TP_F3 + k]
 
 
-@jit
+@inline
 def _newton_start(tprev, j, b6, x6, hk, m, inert):
     """
     Write ball j's Newton start to x6: the kick b6 plus the predicted contact impulse.
@@ -434,7 +434,7 @@ def _newton_start(tprev, j, b6, x6, hk, m, inert):
         x6[k] = b6[k] + hk * fp / (m if k < 3 else inert)
 
 
-@jit
+@inline
 def _remember_force(tprev, j, fsx, fsy, fsz, msx, msy, msz):
     """Shift ball j's force history and choose the next start (which predicted F better)."""
     # Which start would have predicted this force better (max norm)?
@@ -451,7 +451,7 @@ def _remember_force(tprev, j, fsx, fsy, fsz, msx, msy, msz):
     tprev[j, TP_F1 + 3], tprev[j, TP_F1 + 4], tprev[j, TP_F1 + 5] = msx, msy, msz
 
 
-@jit
+@inline
 def _ball_race_impulse(tc, j, nslot, r_ball, fc, frc, mom):
     """
     Sum ball j's solved race-contact forces (wk.fc) and put their reactions on the rings.
@@ -484,7 +484,7 @@ def _ball_race_impulse(tc, j, nslot, r_ball, fc, frc, mom):
     return fsx, fsy, fsz, msx, msy, msz
 
 
-@jit
+@inline
 def _kick_balls_implicit(y, hk, model, work, wk):
     """
     Kick every ball by hk with its race contacts solved implicitly (backward Euler).
@@ -523,7 +523,8 @@ def _kick_balls_implicit(y, hk, model, work, wk):
             for c in range(nslot):
                 if tc[j, c, TC_Q] > 0.0:
                     tol = min(tol, 0.03 * tc[j, c, TC_VR])
-            its = solve_ball(tc, j, nslot, r_ball, b6, x6, m, inert, hk, wk, tol)
+            its = solve_ball(tc, j, nslot, r_ball, b6, x6, m, inert, hk, wk.g6, wk.hm, wk.fc,
+                             wk.lin, wk.dx, wk.xt, tol)
             stats[NW_ITER] += its
             stats[NW_MAX] = max(stats[NW_MAX], its)
             if its > MAX_NEWTON:
@@ -554,7 +555,7 @@ def _kick_balls_implicit(y, hk, model, work, wk):
             y[o + S_W + k] = wb
 
 
-@jit
+@inline
 def _kick_bodies(y, hk, omega_next, model, work, dy):
     """
     Kick the rings and the cage by hk: explicit acceleration (dy) plus the reactions in frc, mom.

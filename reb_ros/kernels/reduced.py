@@ -18,7 +18,7 @@ ball spin angle (rad, integrated from the speed profile).
 
 import math
 
-from ._jit import jit
+from ._jit import inline, jit
 from .damage import element_damage, ring_damage
 from .layout import (
     INFO_ROWS,
@@ -70,7 +70,7 @@ REDUCED_N_RACE = 2
 REDUCED_KINDS = ('ball', 'cylindrical', 'needle')
 
 
-@jit
+@inline
 def _housing_row(kh, ch, k, xo, yo, zo, vxo, vyo, vzo):
     """Row k (x, y or z) of the translational part of eq. 9, K u + C u_dot (N)."""
     return (kh[k, 0] * xo + kh[k, 1] * yo + kh[k, 2] * zo + ch[k, 0] * vxo + ch[k, 1] * vyo

@@ -31,7 +31,7 @@ One function per family (:func:`ball_race_contacts`, :func:`pocket_contacts`,
 
 import math
 
-from ._jit import jit
+from ._jit import inline, jit
 from .bodies import (
     apply_pair,
     body_count,
@@ -301,8 +301,8 @@ def _defer_traction(tc, j, race, rt, q, vb, cb, cr, n, wg, bj, ring, y, orr, par
     tc[j, race, TC_UP] = u_roll
 
 
-@jit
-def _race_traction(q, rt, par, vb, cb, cr, n, wg, bj, ring, y, orr):
+@inline
+def _race_traction(q, rt, model, work, vb, cb, cr, n, bj, ring, y, orr):
     """
     Explicit traction of a race contact on the ball (RK4): eq. 4-5 and the drilling moment.
 
@@ -312,6 +312,7 @@ def _race_traction(q, rt, par, vb, cb, cr, n, wg, bj, ring, y, orr):
     Advanced Concepts, eq. 7.13) with mu at the slip speed a |spin|. q (N), vectors as in
     _surface_speeds. Returns the force (3, N) and the moment about the ball centre (3, N m).
     """
+    par, wg = model.par, work.wg
     nx, ny, nz = n
     cbx, cby, cbz = cb
     ubx, uby, ubz, urx, ury, urz, u_roll = _surface_speeds(vb, cb, cr, n, wg, bj, ring, y, orr,
@@ -343,7 +344,7 @@ def _race_traction(q, rt, par, vb, cb, cr, n, wg, bj, ring, y, orr):
     return (ft * sx, ft * sy, ft * sz), (mbx, mby, mbz)
 
 
-@jit
+@inline
 def _ball_race_contact(y, model, work, j, race, rt, row, defer):
     """
     One ball-race contact (paper 2.1, 3.2): Hertz deflection, eq. 1 load, traction.
@@ -472,7 +473,7 @@ def _ball_race_contact(y, model, work, j, race, rt, row, defer):
     fbx, fby, fbz = -q * nx, -q * ny, -q * nz
     mbx, mby, mbz = 0.0, 0.0, 0.0
     if par[P_FRIC] > 0.5:
-        ft, mt = _race_traction(q, rt, par, vb, cb, cr, n, wg, bj, ring, y, orr)
+        ft, mt = _race_traction(q, rt, model, work, vb, cb, cr, n, bj, ring, y, orr)
         fbx += ft[0]
         fby += ft[1]
         fbz += ft[2]
@@ -485,7 +486,7 @@ def _ball_race_contact(y, model, work, j, race, rt, row, defer):
                (rx + (mbx - bx), ry + (mby - by), rz + (mbz - bz)))
 
 
-@jit
+@inline
 def ball_race_contacts(y, model, work):
     """
     Every ball's race contacts (:func:`_ball_race_contact`), n_race per ball.
@@ -511,8 +512,8 @@ def ball_race_contacts(y, model, work):
             _ball_race_contact(y, model, work, j, race, rtr + race * N_RT, row, defer)
 
 
-@jit
-def _pocket_contact(y, par, work, j, k_row, row, cg):
+@inline
+def _pocket_contact(y, model, work, j, k_row, row, cg):
     """
     Ball j in its cylindrical pocket (pocket k_row of its row) of cage body cg (paper 2.1).
 
@@ -522,6 +523,7 @@ def _pocket_contact(y, par, work, j, k_row, row, cg):
     friction mu_c Q on the tangential slip, regularised as s / sqrt(s^2 + v_s^2). Writes
     delta (m), its rate (m/s) and Q (N) to work.diag at n_race z + j.
     """
+    par = model.par
     vimp, diag, rot, frc, mom, wg = (work.vimp, work.diag, work.rot, work.frc, work.mom,
                                      work.wg)
     z = int(par[P_Z])
@@ -593,7 +595,7 @@ def _pocket_contact(y, par, work, j, k_row, row, cg):
                cross(ccx, ccy, ccz, fbx, fby, fbz))
 
 
-@jit
+@inline
 def pocket_contacts(y, model, work):
     """Every ball in its pocket (:func:`_pocket_contact`); a flexible row has its own cage."""
     par = model.par
@@ -609,11 +611,11 @@ def pocket_contacts(y, model, work):
             row += 1
             if fb > 0:                    # flexible coupling: the row's own cage
                 cg = fb + 3 * (row - 1) + B_CAGE
-        _pocket_contact(y, par, work, j, k_row, row, cg)
+        _pocket_contact(y, model, work, j, k_row, row, cg)
 
 
-@jit
-def _cage_land(y, par, rot, frc, mom, c, g):
+@inline
+def _cage_land(y, model, work, c, g):
     """
     Gap spring between cage c and its guiding ring g (paper eq. 7-8).
 
@@ -621,6 +623,8 @@ def _cage_land(y, par, rot, frc, mom, c, g):
     frame): F_r = -k_r (r_r - c_r) - c_gd v_r beyond the radial clearance c_r (eq. 7),
     F_a = -k_a (|z_a| - c_a) sgn z_a - c_gd v_a beyond the axial one c_a (eq. 8), in N.
     """
+    par = model.par
+    rot, frc, mom = work.rot, work.frc, work.mom
     dxg, dyg, dzg, dvx, dvy, dvz = relative_motion(y, g, c)
     lx = rot[g, 0, 0] * dxg + rot[g, 1, 0] * dyg + rot[g, 2, 0] * dzg
     ly = rot[g, 0, 1] * dxg + rot[g, 1, 1] * dyg + rot[g, 2, 1] * dzg
@@ -648,18 +652,19 @@ def _cage_land(y, par, rot, frc, mom, c, g):
     apply_pair(frc, mom, c, g, (fx, fy, fz), (0.0, 0.0, 0.0), cross(dxg, dyg, dzg, fx, fy, fz))
 
 
-@jit
-def cage_land_contacts(y, par, work):
+@inline
+def cage_land_contacts(y, model, work):
     """Each row's cage on its own guiding ring (one pair for rigid coupling): eq. 7-8."""
+    par = model.par
     fb = int(par[P_FLEX])
     g0 = int(par[P_GUIDE])
     for r in range(int(par[P_NROW]) if fb > 0 else 1):
         c = B_CAGE if r == 0 else fb + 3 * (r - 1) + B_CAGE
         g = g0 if r == 0 else fb + 3 * (r - 1) + g0
-        _cage_land(y, par, work.rot, work.frc, work.mom, c, g)
+        _cage_land(y, model, work, c, g)
 
 
-@jit
+@inline
 def housing(y, model, work):
     """
     The outer ring on its housing (paper eq. 9): (F, M) = -K_h u - C_h u_dot, 6x6.
@@ -688,14 +693,15 @@ def housing(y, model, work):
             mom[B_OUT, r6 - 3] += acc
 
 
-@jit
-def row_coupling(y, par, work):
+@inline
+def row_coupling(y, model, work):
     """
     Flexible row coupling (paper 3.3, Fig. 5): row r - 1's and row r's rings and cages.
 
     The pairs (outer, inner, cage) of neighbouring rows are joined by :func:`row_spring` with
     K_o, C_o, K_i, C_i, K_g, C_g from the coupling table at par[P_CPL_BASE].
     """
+    par = model.par
     fb = int(par[P_FLEX])
     if fb == 0:
         return
@@ -707,7 +713,7 @@ def row_coupling(y, par, work):
                        fb + 3 * (r - 1) + kind, kb + (r - 1) * N_CPL + N_KC * kind)
 
 
-@jit
+@inline
 def body_frames(t, y, model, cmd, work):
     """
     Start an evaluation: rotations, angular velocities, gravity, the drive and the load.
@@ -746,7 +752,7 @@ def body_frames(t, y, model, cmd, work):
     return omega_in, domega_in
 
 
-@jit
+@inline
 def newton_euler(y, dy, model, work, domega_in):
     """
     The body equations: dy from the forces and moments in work.frc, work.mom.
@@ -842,8 +848,8 @@ def rhs(t, y, dy, model, cmd, work):
     else:
         ball_race_contacts(y, model, work)
         pocket_contacts(y, model, work)
-    cage_land_contacts(y, par, work)
+    cage_land_contacts(y, model, work)
     housing(y, model, work)
-    row_coupling(y, par, work)
+    row_coupling(y, model, work)
     newton_euler(y, dy, model, work, domega_in)
     return 0

@@ -35,7 +35,7 @@ offsets of :mod:`layout`.
 
 import math
 
-from ._jit import jit
+from ._jit import inline, jit
 from .bodies import apply_pair, cross
 from .damage import element_damage, ring_damage_row
 from .layout import (
@@ -209,7 +209,7 @@ def _surface_contact(par, rb, y, rot, wg, frc, mom, bj, ring, ax, ay, az, s, r_s
     return delta, ddelta, q
 
 
-@jit
+@inline
 def _roller_races(y, model, work, j, row):
     """
     Roller j's laminae on its inner and outer raceway (paper 2.1 and 3.1, eq. 1 and 6).
@@ -284,7 +284,7 @@ def _roller_races(y, model, work, j, row):
         diag[DG_LOAD * nc + ic] = total
 
 
-@jit
+@inline
 def _roller_flanges(y, model, work, j):
     """
     Roller j's ends on the flange faces (ribs): Hertz point contact, n = 3/2, eq. 6 friction.
@@ -309,7 +309,7 @@ def _roller_flanges(y, model, work, j):
                          par[P_CEFAC] / par[P_VIMP], par[P_FRIC], True)
 
 
-@jit
+@inline
 def _roller_pocket(y, model, work, j, k_row):
     """
     Roller j in its prism pocket (pocket k_row of its row): two walls, two sample points.
