@@ -56,6 +56,20 @@ def body_count(par):
     return fb + 3 * (int(par[P_NROW]) - 1)
 
 
+@inline
+def next_in_row(k_row, row, z_row):
+    """
+    Return (place in its row, row) of the next rolling element, from those of this one.
+
+    Element j's row j // z_row and place j % z_row by counting from (-1, 0): a division per
+    element costs ~3 % of the step.
+    """
+    k_row += 1
+    if k_row == z_row:
+        return 0, row + 1
+    return k_row, row
+
+
 @jit
 def impose_shaft_speed(y, par, omega):
     """Set the inner ring's body-z speed to omega (rad/s): every row's (one shaft)."""

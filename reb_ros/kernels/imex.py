@@ -49,10 +49,6 @@ from .layout import (
     DG_TAU,
     FC_F,
     FC_MS,
-    INFO_ROWS,
-    INFO_STATUS,
-    INFO_TIME,
-    INFO_WHERE,
     LIN_CN,
     LIN_G,
     LIN_SPIN,
@@ -71,7 +67,6 @@ from .layout import (
     P_OFIX,
     P_ROLLER,
     P_SENSOR,
-    P_VIMP,
     P_Z,
     P_ZHOLD,
     S_Q,
@@ -101,11 +96,10 @@ from .rhs import rhs
 from .stepper import (
     STATUS_NONFINITE,
     STATUS_OK,
-    _latch_impacts,
-    _record,
     _renormalise,
+    after_forces,
+    fail,
     reset_info,
-    sample_checks,
 )
 
 MAX_NEWTON = 60
@@ -680,13 +674,9 @@ def advance_imex(y, block, model, cmd, work, wk, output):
     t0, h, n_sub, n_samples, sample_dt = (block.t0, block.h, block.n_sub, block.n_samples,
                                           block.sample_dt)
     par = model.par
-    diag, vimp = work.diag, work.vimp
     dy = wk.dy
-    out, sub, info = output.out, output.sub, output.info
-    z = int(par[P_Z])
-    nc = (int(par[P_NRACE]) + 1) * z
+    sub, info = output.sub, output.info
     n = y.shape[0]
-    floor = par[P_VIMP]
     sb = int(par[P_SENSOR])
     reset_info(info, n_samples)
     for row in range(n_samples):
@@ -697,20 +687,13 @@ def advance_imex(y, block, model, cmd, work, wk, output):
             hk = 0.5 * h if first else h
             hpred = 0.0 if first else 0.5 * h
             _kick(t, t + 0.5 * h, y, hk, hpred, model, cmd, work, wk)
-            if s == 0:
-                status = sample_checks(t, y, diag, nc, par, info, row)
-                if status != STATUS_OK:
-                    return status
-                _record(t, y, dy, work, par, out, row)
-            _latch_impacts(diag, vimp, nc, floor)
+            status = after_forces(t, y, dy, s == 0, row, par, work, output)
+            if status != STATUS_OK:
+                return status
             _drift(y, h, par)
             for i in range(n):
                 if not math.isfinite(y[i]):
-                    info[INFO_STATUS] = STATUS_NONFINITE
-                    info[INFO_TIME] = t + h
-                    info[INFO_WHERE] = i
-                    info[INFO_ROWS] = row + 1
-                    return STATUS_NONFINITE
+                    return fail(info, STATUS_NONFINITE, t + h, i, row + 1)
             # The step's acceleration (drift leaves dy alone) for the anti-alias filter.
             for k in range(3):
                 sub[row, s, k] = dy[sb * NB + S_V + k]

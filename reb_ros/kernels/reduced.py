@@ -21,10 +21,6 @@ import math
 from ._jit import inline, jit
 from .damage import element_damage, ring_damage
 from .layout import (
-    INFO_ROWS,
-    INFO_STATUS,
-    INFO_TIME,
-    INFO_WHERE,
     O_ACC,
     O_ANG,
     O_CAGE,
@@ -60,7 +56,7 @@ from .layout import (
     SITE_OUTER,
 )
 from .bodies import interp_pl
-from .stepper import STATUS_DETACHED, STATUS_NONFINITE, STATUS_OK, reset_info
+from .stepper import STATUS_DETACHED, STATUS_NONFINITE, STATUS_OK, fail, reset_info, rk4_stage
 
 # Race contacts per ball the reduced model describes: one series spring between the inner
 # and the outer groove centre (eq. 2). A four-point bearing (4) is refused by the simulator.
@@ -75,6 +71,17 @@ def _housing_row(kh, ch, k, xo, yo, zo, vxo, vyo, vzo):
     """Row k (x, y or z) of the translational part of eq. 9, K u + C u_dot (N)."""
     return (kh[k, 0] * xo + kh[k, 1] * yo + kh[k, 2] * zo + ch[k, 0] * vxo + ch[k, 1] * vyo
             + ch[k, 2] * vzo)
+
+
+@inline
+def _ring_derivative(dy, o, vx, vy, vz, fx, fy, fz, m):
+    """A ring's translation: r_dot = v (m/s), v_dot = F / m (m/s^2), at dy[o:o + 6]."""
+    dy[o] = vx
+    dy[o + 1] = vy
+    dy[o + 2] = vz
+    dy[o + 3] = fx / m
+    dy[o + 4] = fy / m
+    dy[o + 5] = fz / m
 
 
 @jit
@@ -138,12 +145,7 @@ def rhs_reduced(t, y, dy, model, cmd, loads):
         fx_o += q * ux
         fy_o += q * uy
         fz_o += q * uz
-    dy[R_IN] = vxi
-    dy[R_IN + 1] = vyi
-    dy[R_IN + 2] = vzi
-    dy[R_IN + 3] = fx_i / rpar[RP_MI]
-    dy[R_IN + 4] = fy_i / rpar[RP_MI]
-    dy[R_IN + 5] = fz_i / rpar[RP_MI]
+    _ring_derivative(dy, R_IN, vxi, vyi, vzi, fx_i, fy_i, fz_i, rpar[RP_MI])
     if par[P_OFIX] > 0.5:
         for k in range(6):
             dy[R_OUT + k] = 0.0
@@ -151,12 +153,7 @@ def rhs_reduced(t, y, dy, model, cmd, loads):
         fx_o -= _housing_row(kh, ch, 0, xo, yo, zo, vxo, vyo, vzo)
         fy_o -= _housing_row(kh, ch, 1, xo, yo, zo, vxo, vyo, vzo)
         fz_o -= _housing_row(kh, ch, 2, xo, yo, zo, vxo, vyo, vzo)
-        dy[R_OUT] = vxo
-        dy[R_OUT + 1] = vyo
-        dy[R_OUT + 2] = vzo
-        dy[R_OUT + 3] = fx_o / rpar[RP_MO]
-        dy[R_OUT + 4] = fy_o / rpar[RP_MO]
-        dy[R_OUT + 5] = fz_o / rpar[RP_MO]
+        _ring_derivative(dy, R_OUT, vxo, vyo, vzo, fx_o, fy_o, fz_o, rpar[RP_MO])
     dy[R_THI] = omega
     dy[R_THC] = omega_c
     # Ball spin (absolute, about an axis parallel to z): rolling on both races (eq. 13).
@@ -217,26 +214,16 @@ def advance_reduced(y, block, model, cmd, stages, loads, output):
                 off = math.sqrt((y[R_IN] - y[R_OUT]) ** 2 + (y[R_IN + 1] - y[R_OUT + 1]) ** 2
                                 + (y[R_IN + 2] - y[R_OUT + 2]) ** 2)
                 if off > par[P_D]:
-                    info[INFO_STATUS] = STATUS_DETACHED
-                    info[INFO_TIME] = t
-                    info[INFO_ROWS] = row
-                    return STATUS_DETACHED
+                    return fail(info, STATUS_DETACHED, t, -1, row)
                 _record_reduced(y, k1, omega, base, outer_sensor, model, loads, out, row)
-            for i in range(n):
-                ytmp[i] = y[i] + 0.5 * h * k1[i]
+            rk4_stage(ytmp, y, 0.5 * h, k1, n)
             rhs_reduced(t + 0.5 * h, ytmp, k2, model, cmd, loads)
-            for i in range(n):
-                ytmp[i] = y[i] + 0.5 * h * k2[i]
+            rk4_stage(ytmp, y, 0.5 * h, k2, n)
             rhs_reduced(t + 0.5 * h, ytmp, k3, model, cmd, loads)
-            for i in range(n):
-                ytmp[i] = y[i] + h * k3[i]
+            rk4_stage(ytmp, y, h, k3, n)
             rhs_reduced(t + h, ytmp, k4, model, cmd, loads)
             for i in range(n):
                 y[i] += h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
                 if not math.isfinite(y[i]):
-                    info[INFO_STATUS] = STATUS_NONFINITE
-                    info[INFO_TIME] = t + h
-                    info[INFO_WHERE] = i
-                    info[INFO_ROWS] = row + 1
-                    return STATUS_NONFINITE
+                    return fail(info, STATUS_NONFINITE, t + h, i, row + 1)
     return STATUS_OK

@@ -38,6 +38,7 @@ from .bodies import (
     cross,
     impose_shaft_speed,
     interp_pl,
+    next_in_row,
     quat_relative,
     quat_to_rot,
     relative_motion,
@@ -500,13 +501,9 @@ def ball_race_contacts(y, model, work):
     rt0 = int(par[P_RACE_BASE])
     z_row = int(par[P_ZROW])
     defer = par[P_DEFER] > 0.5 and par[P_FRIC] > 0.5
-    # Row of ball j (j // z_row) by counting: a division per ball costs ~3 % of the step.
-    row, k_row = 0, -1
+    k_row, row = -1, 0
     for j in range(z):
-        k_row += 1
-        if k_row == z_row:
-            k_row = 0
-            row += 1
+        k_row, row = next_in_row(k_row, row, z_row)
         rtr = rt0 + row * n_race * N_RT
         for race in range(n_race):
             _ball_race_contact(y, model, work, j, race, rtr + race * N_RT, row, defer)
@@ -603,14 +600,11 @@ def pocket_contacts(y, model, work):
     z_row = int(par[P_ZROW])
     fb = int(par[P_FLEX])
     cg = B_CAGE
-    row, k_row = 0, -1
+    k_row, row = -1, 0
     for j in range(z):
-        k_row += 1
-        if k_row == z_row:
-            k_row = 0
-            row += 1
-            if fb > 0:                    # flexible coupling: the row's own cage
-                cg = fb + 3 * (row - 1) + B_CAGE
+        k_row, row = next_in_row(k_row, row, z_row)
+        if fb > 0 and row > 0:            # flexible coupling: the row's own cage
+            cg = fb + 3 * (row - 1) + B_CAGE
         _pocket_contact(y, model, work, j, k_row, row, cg)
 
 

@@ -36,7 +36,7 @@ offsets of :mod:`layout`.
 import math
 
 from ._jit import inline, jit
-from .bodies import apply_pair, cross
+from .bodies import apply_pair, cross, next_in_row
 from .damage import element_damage, ring_damage_row
 from .layout import (
     B_BALL0,
@@ -407,12 +407,9 @@ def roller_contacts(y, model, work):
     par = model.par
     z = int(par[P_Z])
     z_row = int(par[P_ZROW])
-    row, k_row = 0, -1
+    k_row, row = -1, 0
     for j in range(z):
-        k_row += 1                       # row j // z_row and place k_row in it, by counting
-        if k_row == z_row:
-            k_row = 0
-            row += 1
+        k_row, row = next_in_row(k_row, row, z_row)
         _roller_races(y, model, work, j, row)
         _roller_flanges(y, model, work, j)
         _roller_pocket(y, model, work, j, k_row)

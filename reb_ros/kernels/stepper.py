@@ -35,7 +35,6 @@ from .layout import (
     O_TILT,
     P_D,
     P_DRIVE,
-    P_FLEX,
     P_MAXPEN,
     P_NRACE,
     P_SENSOR,
@@ -126,6 +125,41 @@ def _max_penetration(diag, nc, limit):
 
 
 @jit
+def fail(info, status, t, where, rows):
+    """Record a failure in ``info`` (status, time (s), contact or state index, valid rows)."""
+    info[INFO_STATUS] = status
+    info[INFO_TIME] = t
+    info[INFO_WHERE] = where
+    info[INFO_ROWS] = rows
+    return status
+
+
+@jit
+def rk4_stage(ytmp, y, a, k, n):
+    """An RK4 stage's argument: ytmp = y + a k (the first n numbers)."""
+    for i in range(n):
+        ytmp[i] = y[i] + a * k[i]
+
+
+@jit
+def after_forces(t, y, acc, sample, row, par, work, output):
+    """
+    At every step, once the forces at t are known (acc: the derivative or the kick's).
+
+    At an output sample (``sample``): the checks of :func:`sample_checks` and the output row;
+    then the impact velocities of the contacts that closed (eq. 1). Returns the status.
+    """
+    nc = (int(par[P_NRACE]) + 1) * int(par[P_Z])
+    if sample:
+        status = sample_checks(t, y, work.diag, nc, par, output.info, row)
+        if status != STATUS_OK:
+            return status
+        _record(t, y, acc, work, par, output.out, row)
+    _latch_impacts(work.diag, work.vimp, nc, par[P_VIMP])
+    return STATUS_OK
+
+
+@jit
 def reset_info(info, n_samples):
     """Start a call's ``info``: status ok, no time or place, all n_samples rows valid."""
     info[INFO_STATUS] = STATUS_OK
@@ -144,18 +178,10 @@ def sample_checks(t, y, diag, nc, par, info, row):
     ``info`` says when, where and which rows are valid.
     """
     if ring_offset(y) > par[P_D]:
-        info[INFO_STATUS] = STATUS_DETACHED
-        info[INFO_TIME] = t
-        info[INFO_WHERE] = -1
-        info[INFO_ROWS] = row
-        return STATUS_DETACHED
+        return fail(info, STATUS_DETACHED, t, -1, row)
     bad = _max_penetration(diag, nc, par[P_MAXPEN])
     if bad >= 0:
-        info[INFO_STATUS] = STATUS_PENETRATION
-        info[INFO_TIME] = t
-        info[INFO_WHERE] = bad
-        info[INFO_ROWS] = row
-        return STATUS_PENETRATION
+        return fail(info, STATUS_PENETRATION, t, bad, row)
     return STATUS_OK
 
 
@@ -180,16 +206,11 @@ def advance_rk4(y, block, model, cmd, work, stages, output):
     t0, h, n_sub, n_samples, sample_dt = (block.t0, block.h, block.n_sub, block.n_samples,
                                           block.sample_dt)
     k1, k2, k3, k4, ytmp = stages.k1, stages.k2, stages.k3, stages.k4, stages.ytmp
-    out, sub, info = output.out, output.sub, output.info
+    sub, info = output.sub, output.info
     par = model.par
-    diag, vimp = work.diag, work.vimp
     sp_t, sp_v = cmd.sp_t, cmd.sp_v
-    z = int(par[P_Z])
     nbody = body_count(par)
-    fb = int(par[P_FLEX])
-    nc = (int(par[P_NRACE]) + 1) * z
     n = y.shape[0]
-    floor = par[P_VIMP]
     sb = int(par[P_SENSOR])
     reset_info(info, n_samples)
     for row in range(n_samples):
@@ -199,33 +220,19 @@ def advance_rk4(y, block, model, cmd, work, stages, output):
             rhs(t, y, k1, model, cmd, work)
             for k in range(3):
                 sub[row, s, k] = k1[sb * NB + S_V + k]
-            if s == 0:
-                status = sample_checks(t, y, diag, nc, par, info, row)
-                if status != STATUS_OK:
-                    return status
-                _record(t, y, k1, work, par, out, row)
-            _latch_impacts(diag, vimp, nc, floor)
-            for i in range(n):
-                ytmp[i] = y[i] + 0.5 * h * k1[i]
+            status = after_forces(t, y, k1, s == 0, row, par, work, output)
+            if status != STATUS_OK:
+                return status
+            rk4_stage(ytmp, y, 0.5 * h, k1, n)
             rhs(t + 0.5 * h, ytmp, k2, model, cmd, work)
-            for i in range(n):
-                ytmp[i] = y[i] + 0.5 * h * k2[i]
+            rk4_stage(ytmp, y, 0.5 * h, k2, n)
             rhs(t + 0.5 * h, ytmp, k3, model, cmd, work)
-            for i in range(n):
-                ytmp[i] = y[i] + h * k3[i]
+            rk4_stage(ytmp, y, h, k3, n)
             rhs(t + h, ytmp, k4, model, cmd, work)
-            finite = True
             for i in range(n):
                 ytmp[i] = y[i] + h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
                 if not math.isfinite(ytmp[i]):
-                    finite = False
-                    info[INFO_WHERE] = i
-                    break
-            if not finite:
-                info[INFO_STATUS] = STATUS_NONFINITE
-                info[INFO_TIME] = t + h
-                info[INFO_ROWS] = row + 1
-                return STATUS_NONFINITE
+                    return fail(info, STATUS_NONFINITE, t + h, i, row + 1)
             for i in range(n):
                 y[i] = ytmp[i]
             _renormalise(y, nbody)
