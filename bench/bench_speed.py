@@ -39,7 +39,7 @@ A/B against another checkout (``--baseline DIR``): every timed row (full/imex, f
 reduced; no references, no accuracy) runs ``--repeat`` times (default 3) in this checkout and
 with ``PYTHONPATH=DIR``, alternating new and baseline so that load from other processes hits
 both alike; the table gives each side's best and median RTF and the ratio of the bests
-(new / baseline), and the build and first-call (JIT) times of each side's first run
+(new / baseline), and the shortest build and first-call (JIT) times of each side
 (``--cold`` makes those the cold compile).
 ``--duration 1 --skip 0.2 --baseline ../base --rows full/imex`` is a quick A/B.
 
@@ -380,8 +380,10 @@ def measure_ab(args: argparse.Namespace) -> dict:
                     first = results[0]
                     row[side] = {'rtf_best': max(rtfs), 'rtf_median': statistics.median(rtfs),
                                  'rtfs': rtfs, 'step_s': first['step_s'],
-                                 'build_s': first['build_s'],
-                                 'first_call_s': first['first_call_s'],
+                                 'build_s': min(r['build_s'] for r in results),
+                                 'first_call_s': min(r['first_call_s'] for r in results),
+                                 'build_s_all': [r['build_s'] for r in results],
+                                 'first_call_s_all': [r['first_call_s'] for r in results],
                                  'jit_source': first['jit_source'], 'reb_ros': first['reb_ros']}
                 if 'new' in row and 'baseline' in row:
                     row['ratio'] = row['new']['rtf_best'] / row['baseline']['rtf_best']
@@ -420,8 +422,10 @@ def table_ab(res: dict) -> str:
             f'{n["first_call_s"]:>6.2f}/{b["first_call_s"]:<6.2f} '
             f'{n["jit_source"]}/{b["jit_source"]}')
     lines += ['', 'RTF: best over the runs (simulated s per wall s, JIT excluded); new/base: '
-                  'ratio of the bests; med: medians; build and JIT s: new/baseline, first run '
-                  'of each side.']
+                  'ratio of the bests; med: medians; build and JIT s: new/baseline, the '
+                  'shortest over the runs (with --cold: Simulator() compiles the static '
+                  "start's right-hand side, the first advance the integrator); JIT from: the "
+                  "first run's."]
     if res['notes']:
         lines += ['', 'Notes:', *(f'  {n}' for n in res['notes'])]
     return '\n'.join(lines)

@@ -105,26 +105,19 @@ from .stepper import (
 MAX_NEWTON = 60
 
 
-@jit
-def _contact_terms(tc, j, c, r_ball, x, h, g, hm, lin, hess):
+@inline
+def _normal_terms(tc, j, c, x, h, g, hm, lin, hess):
     """
-    Add race contact c's terms to E, its gradient and Hessian.
+    Race contact c's normal force in E: the elastic part plus the eq. 1 damper, never pulling.
 
-    Adds the contact's share of h (Psi_n + Phi + Psi_s) (returned), its gradient (g) and
-    Hessian (hm, upper triangle; hess = 1 the Hessian, 2 a majorant of it, 0 none) at
-    x = (v, w) of ball j; return (energy, fx, fy, fz, m_spin): F the whole contact force on
-    the ball (normal and traction), m_spin the drilling moment along n. With hess = 1, lin[c]
-    gets the force's derivatives: the tangent-plane slip stiffness G (g00 g01 g02 g11 g12
-    g22), the drilling stiffness and the active normal damping.
-
-    The majorant replaces each concave law's tangent stiffness f' by its secant f / s (and
-    keeps the damper on an opening contact): its quadratic model lies above E, so its minimum
-    lowers E (a majorise-minimise step, the fallback when a Newton step overshoots a
-    near-Coulomb law).
+    Potential h (el s_n + c_n s_n^2 / 2) while el + c_n s_n > 0 (constant after: a contact
+    never pulls), el = K delta^1.5 at these positions (N, TC_EL), c_n its eq. 1 damping
+    coefficient (N s/m, TC_CN), s_n = v . n - u_n the ball's normal velocity over the groove
+    centre's (m/s) at x = (v, w). Adds the gradient to g and, with hess > 0, the damper's
+    Hessian to hm (the majorant, hess = 2, keeps it on an opening contact); with hess = 1
+    lin[c, LIN_CN] gets the active damping. Returns (energy, force on the ball (3, N)).
     """
     nx, ny, nz = tc[j, c, TC_N], tc[j, c, TC_N + 1], tc[j, c, TC_N + 2]
-    # Normal force: the elastic part at these positions plus the eq. 1 damper at the new
-    # velocity, never pulling: potential el s_n + c s_n^2 / 2 while el + c s_n > 0.
     el, cn = tc[j, c, TC_EL], tc[j, c, TC_CN]
     s_n = x[0] * nx + x[1] * ny + x[2] * nz - tc[j, c, TC_UN]
     fn = el + cn * s_n
@@ -135,7 +128,6 @@ def _contact_terms(tc, j, c, r_ball, x, h, g, hm, lin, hess):
         fn = 0.0
         energy = -h * 0.5 * el * el / cn
         cn_act = 0.0
-    fx, fy, fz = -fn * nx, -fn * ny, -fn * nz
     g[0] += h * fn * nx
     g[1] += h * fn * ny
     g[2] += h * fn * nz
@@ -151,13 +143,20 @@ def _contact_terms(tc, j, c, r_ball, x, h, g, hm, lin, hess):
         hm[1, 1] += hc * ny * ny
         hm[1, 2] += hc * ny * nz
         hm[2, 2] += hc * nz * nz
-    q = tc[j, c, TC_Q]
-    if q <= 0.0:
-        if hess == 1:
-            for k in range(6):
-                lin[c, LIN_G + k] = 0.0
-            lin[c, LIN_SPIN] = 0.0
-        return energy, fx, fy, fz, 0.0
+    return energy, -fn * nx, -fn * ny, -fn * nz
+
+
+@inline
+def _traction_terms(tc, j, c, r_ball, x, h, g):
+    """
+    Race contact c's eq. 5 traction in E: Phi = k (s asinh(s / v_r) - sqrt(s^2 + v_r^2) + v_r).
+
+    k = Q mu_a (N, TC_Q and TC_MUA), v_r the reference slip (m/s, TC_VR), s the tangential
+    slip P (v + w x r - u) of the ball's surface over the counter-surface at the contact
+    point r = R n (m/s); Phi' is the traction k asinh(s / v_r). Adds h Phi's gradient to g.
+    Returns (energy, traction on the ball (3, N), s (3), |s|, f / s and f' (N s/m)).
+    """
+    nx, ny, nz = tc[j, c, TC_N], tc[j, c, TC_N + 1], tc[j, c, TC_N + 2]
     rx, ry, rz = r_ball * nx, r_ball * ny, r_ball * nz
     # Slip s = P (v + w x r - u).
     sx = x[0] + x[4] * rz - x[5] * ry - tc[j, c, TC_U]
@@ -168,33 +167,44 @@ def _contact_terms(tc, j, c, r_ball, x, h, g, hm, lin, hess):
     s2 = sx * sx + sy * sy + sz * sz
     sm = math.sqrt(s2)
     mu_a, vr = tc[j, c, TC_MUA], tc[j, c, TC_VR]
-    k = q * mu_a
+    k = tc[j, c, TC_Q] * mu_a
     root = math.sqrt(s2 + vr * vr)
     xr = sm / vr
     ash = math.asinh(xr)
-    energy += h * k * (sm * ash - root + vr)             # eq. 5 potential
+    energy = h * k * (sm * ash - root + vr)              # eq. 5 potential
     fps = k / vr if xr < 1e-6 else k * ash / sm          # f / s
     fp = k / root                                        # f'
     # Traction on the ball, F = -(f / s) s.
     tx, ty, tz = -fps * sx, -fps * sy, -fps * sz
-    fx += tx
-    fy += ty
-    fz += tz
     g[0] -= h * tx
     g[1] -= h * ty
     g[2] -= h * tz
     g[3] -= h * (ry * tz - rz * ty)
     g[4] -= h * (rz * tx - rx * tz)
     g[5] -= h * (rx * ty - ry * tx)
-    # Drilling moment (Harris & Kotzalas, Advanced Concepts, eq. 7.13) with the eq. 5 law at
-    # the slip speed a |spin|.
-    ks = tc[j, c, TC_KS] * k
+    return energy, tx, ty, tz, sx, sy, sz, sm, fps, fp
+
+
+@inline
+def _spin_terms(tc, j, c, x, h, g, hess):
+    """
+    Race contact c's drilling moment in E (Harris & Kotzalas, Advanced Concepts, eq. 7.13).
+
+    The moment 3 mu Q a E(m) / 8 against the relative spin sp = w . n - w_n (rad/s), with the
+    eq. 5 law at the slip speed a |sp| (a the contact ellipse's major semi-axis, m, TC_A;
+    k_s = Q mu_a 3 a E(m) / 8 from TC_KS): potential k_s (v_r / a) (x asinh x - sqrt(x^2 + 1)
+    + 1), x = a sp / v_r. Adds h times its gradient to g. Returns (energy, the moment along n
+    on the ball (N m), its stiffness d m / d sp (N m s; with hess = 2 at least the secant)).
+    """
+    nx, ny, nz = tc[j, c, TC_N], tc[j, c, TC_N + 1], tc[j, c, TC_N + 2]
+    vr = tc[j, c, TC_VR]
+    ks = tc[j, c, TC_KS] * (tc[j, c, TC_Q] * tc[j, c, TC_MUA])
     a = tc[j, c, TC_A]
     sp = x[3] * nx + x[4] * ny + x[5] * nz - tc[j, c, TC_WN]
     xs = a * sp / vr
     ash_s = math.asinh(xs)
     rs = math.sqrt(xs * xs + 1.0)
-    energy += h * ks * (vr / a) * (xs * ash_s - rs + 1.0)
+    energy = h * ks * (vr / a) * (xs * ash_s - rs + 1.0)
     ms = -ks * ash_s
     g[3] -= h * ms * nx
     g[4] -= h * ms * ny
@@ -202,56 +212,105 @@ def _contact_terms(tc, j, c, r_ball, x, h, g, hm, lin, hess):
     spin_k = ks * a / (vr * rs)
     if hess == 2 and sp != 0.0:
         spin_k = max(spin_k, ks * ash_s / sp)
-    if hess > 0:
-        # G = f/s P + (f' - f/s) u u^T in the tangent plane (P = I - n n^T, u = s / |s|);
-        # with r = R n and t = u x n the blocks are G, -G [r]x = -R (f/s [n]x + d u t^T) and
-        # -[r]x G [r]x = R^2 (f/s P + d t t^T).
-        d = fp - fps if hess == 1 else 0.0
-        if sm > 0.0:
-            ux, uy, uz = sx / sm, sy / sm, sz / sm
-        else:
-            ux, uy, uz = 0.0, 0.0, 0.0
-        tx, ty, tz = uy * nz - uz * ny, uz * nx - ux * nz, ux * ny - uy * nx
-        p00, p01, p02 = 1.0 - nx * nx, -nx * ny, -nx * nz
-        p11, p12, p22 = 1.0 - ny * ny, -ny * nz, 1.0 - nz * nz
-        g00 = fps * p00 + d * ux * ux
-        g01 = fps * p01 + d * ux * uy
-        g02 = fps * p02 + d * ux * uz
-        g11 = fps * p11 + d * uy * uy
-        g12 = fps * p12 + d * uy * uz
-        g22 = fps * p22 + d * uz * uz
+    return energy, ms, spin_k
+
+
+@inline
+def _slip_hessian(tc, j, c, r_ball, h, hm, lin, slip, sm, fps, fp, spin_k, hess):
+    """
+    Add the traction's and the drilling moment's Hessian (or majorant, hess = 2) to hm.
+
+    G = f/s P + (f' - f/s) u u^T in the tangent plane (P = I - n n^T, u = s / |s|, s = slip
+    (3, m/s)); with r = R n and t = u x n the blocks are G, -G [r]x = -R (f/s [n]x + d u t^T)
+    and -[r]x G [r]x = R^2 (f/s P + d t t^T), plus the drilling stiffness spin_k n n^T. The
+    majorant takes the secant f / s for f' (d = 0). With hess = 1 lin[c] gets G (LIN_G) and
+    spin_k (LIN_SPIN).
+    """
+    nx, ny, nz = tc[j, c, TC_N], tc[j, c, TC_N + 1], tc[j, c, TC_N + 2]
+    sx, sy, sz = slip
+    d = fp - fps if hess == 1 else 0.0
+    if sm > 0.0:
+        ux, uy, uz = sx / sm, sy / sm, sz / sm
+    else:
+        ux, uy, uz = 0.0, 0.0, 0.0
+    tx, ty, tz = uy * nz - uz * ny, uz * nx - ux * nz, ux * ny - uy * nx
+    p00, p01, p02 = 1.0 - nx * nx, -nx * ny, -nx * nz
+    p11, p12, p22 = 1.0 - ny * ny, -ny * nz, 1.0 - nz * nz
+    g00 = fps * p00 + d * ux * ux
+    g01 = fps * p01 + d * ux * uy
+    g02 = fps * p02 + d * ux * uz
+    g11 = fps * p11 + d * uy * uy
+    g12 = fps * p12 + d * uy * uz
+    g22 = fps * p22 + d * uz * uz
+    if hess == 1:
+        lin[c, LIN_G], lin[c, LIN_G + 1], lin[c, LIN_G + 2] = g00, g01, g02
+        lin[c, LIN_G + 3], lin[c, LIN_G + 4], lin[c, LIN_G + 5] = g11, g12, g22
+        lin[c, LIN_SPIN] = spin_k
+    hm[0, 0] += h * g00
+    hm[0, 1] += h * g01
+    hm[0, 2] += h * g02
+    hm[1, 1] += h * g11
+    hm[1, 2] += h * g12
+    hm[2, 2] += h * g22
+    hr = h * r_ball
+    hf = hr * fps
+    hd = hr * d
+    hm[0, 3] -= hd * ux * tx
+    hm[0, 4] -= -hf * nz + hd * ux * ty
+    hm[0, 5] -= hf * ny + hd * ux * tz
+    hm[1, 3] -= hf * nz + hd * uy * tx
+    hm[1, 4] -= hd * uy * ty
+    hm[1, 5] -= -hf * nx + hd * uy * tz
+    hm[2, 3] -= -hf * ny + hd * uz * tx
+    hm[2, 4] -= hf * nx + hd * uz * ty
+    hm[2, 5] -= hd * uz * tz
+    hr2 = hr * r_ball
+    hf2 = hr2 * fps
+    hd2 = hr2 * d
+    hs = h * spin_k
+    hm[3, 3] += hf2 * p00 + hd2 * tx * tx + hs * nx * nx
+    hm[3, 4] += hf2 * p01 + hd2 * tx * ty + hs * nx * ny
+    hm[3, 5] += hf2 * p02 + hd2 * tx * tz + hs * nx * nz
+    hm[4, 4] += hf2 * p11 + hd2 * ty * ty + hs * ny * ny
+    hm[4, 5] += hf2 * p12 + hd2 * ty * tz + hs * ny * nz
+    hm[5, 5] += hf2 * p22 + hd2 * tz * tz + hs * nz * nz
+
+
+@jit
+def _contact_terms(tc, j, c, r_ball, x, h, g, hm, lin, hess):
+    """
+    Add race contact c's terms to E, its gradient and Hessian.
+
+    Adds the contact's share of h (Psi_n + Phi + Psi_s) (returned), its gradient (g) and
+    Hessian (hm, upper triangle; hess = 1 the Hessian, 2 a majorant of it, 0 none) at
+    x = (v, w) of ball j: the normal force (:func:`_normal_terms`), the traction
+    (:func:`_traction_terms`) and the drilling moment (:func:`_spin_terms`); return (energy,
+    fx, fy, fz, m_spin): F the whole contact force on the ball (normal and traction, N),
+    m_spin the drilling moment along n (N m). With hess = 1, lin[c] gets the force's
+    derivatives: the tangent-plane slip stiffness G (g00 g01 g02 g11 g12 g22), the drilling
+    stiffness and the active normal damping.
+
+    The majorant replaces each concave law's tangent stiffness f' by its secant f / s (and
+    keeps the damper on an opening contact): its quadratic model lies above E, so its minimum
+    lowers E (a majorise-minimise step, the fallback when a Newton step overshoots a
+    near-Coulomb law).
+    """
+    energy, fx, fy, fz = _normal_terms(tc, j, c, x, h, g, hm, lin, hess)
+    if tc[j, c, TC_Q] <= 0.0:
         if hess == 1:
-            lin[c, LIN_G], lin[c, LIN_G + 1], lin[c, LIN_G + 2] = g00, g01, g02
-            lin[c, LIN_G + 3], lin[c, LIN_G + 4], lin[c, LIN_G + 5] = g11, g12, g22
-            lin[c, LIN_SPIN] = spin_k
-        hm[0, 0] += h * g00
-        hm[0, 1] += h * g01
-        hm[0, 2] += h * g02
-        hm[1, 1] += h * g11
-        hm[1, 2] += h * g12
-        hm[2, 2] += h * g22
-        hr = h * r_ball
-        hf = hr * fps
-        hd = hr * d
-        hm[0, 3] -= hd * ux * tx
-        hm[0, 4] -= -hf * nz + hd * ux * ty
-        hm[0, 5] -= hf * ny + hd * ux * tz
-        hm[1, 3] -= hf * nz + hd * uy * tx
-        hm[1, 4] -= hd * uy * ty
-        hm[1, 5] -= -hf * nx + hd * uy * tz
-        hm[2, 3] -= -hf * ny + hd * uz * tx
-        hm[2, 4] -= hf * nx + hd * uz * ty
-        hm[2, 5] -= hd * uz * tz
-        hr2 = hr * r_ball
-        hf2 = hr2 * fps
-        hd2 = hr2 * d
-        hs = h * spin_k
-        hm[3, 3] += hf2 * p00 + hd2 * tx * tx + hs * nx * nx
-        hm[3, 4] += hf2 * p01 + hd2 * tx * ty + hs * nx * ny
-        hm[3, 5] += hf2 * p02 + hd2 * tx * tz + hs * nx * nz
-        hm[4, 4] += hf2 * p11 + hd2 * ty * ty + hs * ny * ny
-        hm[4, 5] += hf2 * p12 + hd2 * ty * tz + hs * ny * nz
-        hm[5, 5] += hf2 * p22 + hd2 * tz * tz + hs * nz * nz
+            for k in range(6):
+                lin[c, LIN_G + k] = 0.0
+            lin[c, LIN_SPIN] = 0.0
+        return energy, fx, fy, fz, 0.0
+    e_t, tx, ty, tz, sx, sy, sz, sm, fps, fp = _traction_terms(tc, j, c, r_ball, x, h, g)
+    energy += e_t
+    fx += tx
+    fy += ty
+    fz += tz
+    e_s, ms, spin_k = _spin_terms(tc, j, c, x, h, g, hess)
+    energy += e_s
+    if hess > 0:
+        _slip_hessian(tc, j, c, r_ball, h, hm, lin, (sx, sy, sz), sm, fps, fp, spin_k, hess)
     return energy, fx, fy, fz, ms
 
 
