@@ -146,7 +146,7 @@ def test_implicit_traction_conserves_linear_momentum():
         assert np.abs(momentum() - p0).max() < 1e-9 * scale
     # The contacts carried load and traction acted (the balls were spun up from rest).
     assert max(loads) > 50.0
-    assert sim.newton[0] > 0
+    assert sim.counters.newton_iterations > 0
 
 
 @pytest.mark.parametrize('name, defects, bound', [
@@ -160,10 +160,11 @@ def test_newton_start_follows_the_better_predictor(name, defects, bound):
     sim = Simulator(load_spec(name), RunConfig(defects=defects))
     assert sim.method == 'imex'
     sim.advance(4096)
-    per_step = sim.newton[0] / (4096 * sim.n_sub)
-    print(f'{name}: {per_step:.2f} Newton iterations per step, largest solve {sim.newton[1]:g}')
+    per_step = sim.counters.newton_iterations / (4096 * sim.n_sub)
+    print(f'{name}: {per_step:.2f} Newton iterations per step, largest solve '
+          f'{sim.counters.newton_max:g}')
     assert per_step < bound
-    assert sim.newton[2] == 0          # every solve converged
+    assert sim.counters.newton_unconverged == 0          # every solve converged
 
 
 def test_imex_reproduces_rk4_on_the_same_traction():

@@ -7,7 +7,7 @@ and imports nothing above itself. Besides the order: the kernels are reached onl
 model and the simulator (io, analysis and the tools consume SampleBlocks, not kernel tables);
 in the top layer only the command line reaches into the others (the node, the sweep and the
 topic tools do not import cli/, nor each other); ROS packages only in node/ and topic_tools/;
-bag libraries only in io/; the kernels import only math, numpy and numba.
+bag libraries only in io/; the kernels import only math, numpy, numba and typing.
 """
 
 from __future__ import annotations
@@ -28,7 +28,8 @@ KERNEL_USERS = ('kernels', 'model', 'sim')
 ROS_USERS = ('node', 'topic_tools')
 ROS_PREFIXES = ('rclpy', 'rcl_interfaces', 'builtin_interfaces', 'rosidl', 'rmw', 'rosgraph')
 BAG_LIBRARIES = ('rosbags', 'mcap', 'mcap_ros2')
-KERNEL_IMPORTS = ('math', 'numpy', 'numba', '__future__')
+# typing: the NamedTuples of kernels/state.py that group the kernels' arguments.
+KERNEL_IMPORTS = ('math', 'numpy', 'numba', 'typing', '__future__')
 # _jit.py configures numba's cache directory from a hash of the kernel sources.
 JIT_SETUP_IMPORTS = ('hashlib', 'os', 'pathlib')
 

@@ -20,8 +20,9 @@ from reb_ros.spec.read import bundled_names, read_spec_source, yaml_load
 from reb_ros.spec.schema import BearingSpec
 from reb_ros.spec.validate import METHODS, build_spec
 
-# bundled_names and METHODS are imported from here by bench/bench_speed.py and
-# test/golden/make_golden.py; their homes are reb_ros.spec.read and reb_ros.spec.validate.
+# bundled_names and METHODS stay importable from here, where they lived before: bench_speed
+# --baseline runs its rows in older checkouts too. Their homes are spec/read.py and
+# spec/validate.py.
 __all__ = ['load_spec', 'load_spec_text', 'spec_to_dict', 'dump_spec', 'bundled_names',
            'METHODS']
 
