@@ -104,8 +104,8 @@ axials = st.floats(-0.3e-3, 0.3e-3)
 speeds = st.floats(-2.0, 2.0)
 
 
-def test_er16k_hertz_constants_match_the_notes():
-    """NOTES-NUMERICS (exact ellipticity): inner 2.75e10, outer 2.90e10 N/m^1.5."""
+def test_er16k_hertz_constants_match_the_hand_calculation():
+    """Exact ellipticity (elliptic integrals), by hand: inner 2.75e10, outer 2.90e10 N/m^1.5."""
     par = build(load_spec('er16k')).par
     assert par[L.P_KI] == pytest.approx(2.75e10, rel=0.015)
     assert par[L.P_KO] == pytest.approx(2.90e10, rel=0.015)

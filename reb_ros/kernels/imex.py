@@ -4,7 +4,7 @@ IMEX stepper of the full model: leapfrog, with the ball-race contacts implicit p
 Explicit leapfrog (kick-drift-kick velocity Verlet) for every force except the ball-race
 contacts (normal force with its eq. 1 damper, traction), which are implicit per ball.
 
-Why (measured on this model, README *Integrator and speed*): the stiffest
+Why (measured on this model, docs/integrators.md): the stiffest
 element of the model is the traction law, whose slip-relaxation eigenvalue grows as 1 / v_ref.
 With RK4 the reference slip of eq. 5 had to be floored at 0.02 m/s and the step held at 1 us.
 Here each ball's race contacts (eq. 5 traction with its drilling moment, and the normal force

@@ -10,7 +10,7 @@ the no-slip kinematics of the model's own geometry (eq. 13), so the cage speed a
 frequencies are the kinematic ones.
 
 What it drops: ball and cage inertia and rattle, traction and slip, ring tilt, pocket and land
-contacts. The README gives the measured differences to the full model.
+contacts. docs/integrators.md gives the measured differences to the full model.
 
 State (15): inner ring r (3), v (3); outer ring r (3), v (3); inner-ring angle, cage angle,
 ball spin angle (rad, integrated from the speed profile).

@@ -146,7 +146,7 @@ def eyring_parameters(p_mean, h_c, par, floor):
     ``floor`` (the physical value, ~1e-8 m/s or less, is far stiffer than any explicit step
     can follow: RK4 takes ``P_VSLIP``, which it needs at 0.02 m/s with its 1 us step; the imex
     stepper, which solves the traction implicitly, ``P_VSLIPI``, 2e-5 m/s,
-    below which the measured statistics no longer change: README *Integrator and speed*).
+    below which the measured statistics no longer change: docs/integrators.md).
     """
     mu_a = min(par[P_TAUE] / p_mean, par[P_MUMAX])
     eta = par[P_ETA0] * math.exp(min(par[P_ALPHA] * p_mean, 60.0))

@@ -1,8 +1,8 @@
 """
 Fixed-step classical Runge-Kutta (RK4) over a whole block of output samples, in one call.
 
-Why RK4 (measured on this model: README *Integrator and speed*): it keeps the 1-3 kHz ring
-resonance undamped (low-order L-stable schemes lost 2-3 dB of it), it is stable for the
+Why RK4 (docs/integrators.md): it keeps the 1-3 kHz ring resonance undamped (low-order
+L-stable schemes lost 2-3 dB of it on a planar prototype of this model), it is stable for the
 regularised traction law when h |lambda| < 2.78, and one call advances thousands of steps
 without Python. Between steps the Euler parameters are
 renormalised and the imposed ring speed is re-applied exactly; the impact velocities of eq. 1
