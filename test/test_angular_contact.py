@@ -20,6 +20,7 @@ import pytest
 from scipy.optimize import brentq
 from scipy.special import ellipe, ellipk
 
+from reb_ros._paths import bundled_bearing
 from reb_ros.errors import SpecError
 from reb_ros.kernels import layout as L
 from reb_ros.sim.simulator import RunConfig, Simulator, constant
@@ -103,7 +104,7 @@ def test_contact_angle_grows_with_axial_load():
 
 
 def test_contact_angle_must_agree_with_the_geometry():
-    text = open(load_spec.__globals__['bundled_bearing']('skf7205')).read()
+    text = bundled_bearing('skf7205').read_text()
     bad = text.replace('contact_angle: 0.6981317', 'contact_angle: 0.436')
     with pytest.raises(SpecError) as info:
         load_spec_text(bad)
