@@ -62,7 +62,7 @@ def test_info_prints_topics_counts_rates_files_and_the_run(bag):
     assert lines['/line1/cmd/shaft_speed'][1:3] == ['std_msgs/msg/Float64', '6']
     assert 'ER16K' in out and 'reb node --record bags/x' in out and 'reduced' in out
     assert '[complete]' in out
-    assert 'start:       1.000000000 s' in out
+    assert 'start:       1000000000 ns (1.000000000 s)' in out
     for k in range(3):
         assert f'rec_{k}.mcap' in out
     assert 'sample rate: 10240 Hz' in out
@@ -148,3 +148,25 @@ def test_errors_are_one_line_and_exit_1(tmp_path):
     assert proc.returncode == 1 and 'no .mcap file' in proc.stderr
     proc = reb('bag')
     assert proc.returncode == 2 and 'COMMAND' in proc.stderr
+
+
+def test_start_is_printed_in_whole_nanoseconds():
+    from reb_ros.cli.bag import _start_text
+    text = _start_text(1797545569589869121)      # a 2026 stamp: 19 digits, beyond a float's
+    assert text.startswith('1797545569589869121 ns (1797545569.589869121 s, 2026-')
+    assert _start_text(-1500000000) == '-1500000000 ns (-1.500000000 s)'
+
+
+def test_a_closed_stdout_ends_quietly_like_sigpipe(bag):
+    """``reb bag info --json BAG | head -1``: the reader leaves before reb writes."""
+    path, _ = bag
+    package_root = str(Path(reb_ros.__file__).resolve().parents[1])
+    env = dict(os.environ, PYTHONPATH=os.pathsep.join(
+        p for p in (package_root, os.environ.get('PYTHONPATH', '')) if p))
+    proc = subprocess.Popen([sys.executable, '-m', 'reb_ros.cli', 'bag', 'info', '--json',
+                             str(path)], env=env, stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True)
+    proc.stdout.close()                          # no reader left: the first write fails
+    err = proc.stderr.read()
+    assert proc.wait(timeout=120) == 141, err
+    assert err == ''

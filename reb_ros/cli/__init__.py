@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import argparse
 import importlib
+import os
 import sys
 from types import ModuleType
 
@@ -20,6 +21,10 @@ from reb_ros import __version__
 from reb_ros.errors import RebError
 
 __all__ = ['main', 'build_parser', 'add_commands', 'VERBS']
+
+#: Exit status after stdout's reader went away: 128 + SIGPIPE, as a shell reports a tool
+#: killed by it.
+SIGPIPE_STATUS = 141
 
 VERBS = ['simulate', 'frequencies', 'analyze', 'node', 'topic', 'bag', 'sweep', 'dataset']
 
@@ -104,7 +109,7 @@ def main(argv: list[str] | None = None) -> int:
     -------
     int
         Exit status: 0 success, 1 a :class:`RebError` (printed as one line on stderr),
-        2 a usage error, 130 interrupted.
+        2 a usage error, 130 interrupted, 141 stdout closed by its reader (as SIGPIPE).
 
     """
     try:
@@ -123,3 +128,10 @@ def main(argv: list[str] | None = None) -> int:
     except KeyboardInterrupt:
         print('reb: interrupted', file=sys.stderr)
         return 130
+    except BrokenPipeError:
+        # The reader of stdout went away (``reb topic echo ... | head``): stop quietly like a
+        # Unix tool killed by SIGPIPE, and point stdout at /dev/null so that the interpreter's
+        # final flush does not report the same broken pipe again.
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+        return SIGPIPE_STATUS

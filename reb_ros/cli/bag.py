@@ -37,11 +37,14 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def _start_text(start_ns: int) -> str:
-    text = f'{start_ns / 1e9:.9f} s'
+    # The integer nanoseconds of the file, and their seconds by integer arithmetic: a float
+    # has 15-16 significant digits, a 2026 stamp in ns has 19.
+    sign, ns = ('-', -start_ns) if start_ns < 0 else ('', start_ns)
+    text = f'{start_ns} ns ({sign}{ns // 10**9}.{ns % 10**9:09d} s'
     if start_ns >= _EPOCH_2001_NS:
         when = datetime.fromtimestamp(start_ns / 1e9, tz=timezone.utc)
-        text += f' ({when.isoformat(timespec="milliseconds")})'
-    return text
+        text += f', {when.isoformat(timespec="milliseconds")}'
+    return text + ')'
 
 
 def _size_text(size: int) -> str:

@@ -83,7 +83,8 @@ def ros_arguments(args: argparse.Namespace) -> list[str]:
     if args.fidelity:
         params.append(('fidelity', args.fidelity))
     if args.speed_rpm is not None:
-        params.append(('shaft_speed', _number('--speed-rpm', args.speed_rpm * D.RPM, 0.0)))
+        _number('--speed-rpm', args.speed_rpm, 0.0)      # checked in the unit it was given in
+        params.append(('shaft_speed', repr(float(args.speed_rpm) * D.RPM)))
     if args.radial_load is not None:
         params.append(('radial_load', _number('--radial-load', args.radial_load)))
     if args.axial_load is not None:

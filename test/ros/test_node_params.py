@@ -343,4 +343,7 @@ def test_reb_node_rejects_bad_numbers():
         args = build_parser().parse_args(['node', *flags])
         with pytest.raises(ModelError, match=flags[0]):
             ros_arguments(args)
+    # The value in the unit it was given in, not converted to rad/s under the rpm label.
+    with pytest.raises(ModelError, match=r'--speed-rpm=-5\.0 must be a finite number >= 0'):
+        ros_arguments(build_parser().parse_args(['node', '--speed-rpm', '-5']))
     assert isinstance(build_parser().parse_args(['node']), argparse.Namespace)
