@@ -37,6 +37,7 @@ from rclpy.parameter import Parameter
 from rclpy.serialization import deserialize_message
 from rclpy.signals import SignalHandlerOptions
 from rclpy.task import Future
+from rclpy.utilities import remove_ros_args
 from rosgraph_msgs.msg import Clock as ClockMsg
 from sensor_msgs.msg import Imu
 from std_msgs.msg import Float64, Float64MultiArray
@@ -139,6 +140,9 @@ class BearingNode(Node):
         self._declare_parameters()
         self.settings = P.Settings.from_values(self._values)
         s = self.settings
+        reason = _sim_time_conflict(self.get_parameter('use_sim_time').value, s.clock_mode)
+        if reason:
+            raise P.ParameterError(reason)
         self._steady = Clock(clock_type=ClockType.STEADY_TIME)
         self._n_stop = int(round(s.duration_s * s.sample_rate_hz)) if s.duration_s > 0 else 0
         self.sim_rate = float(s.sample_rate_hz)
@@ -200,6 +204,11 @@ class BearingNode(Node):
         proposed = dict(self._values)
         proposed.update({p.name: p.value for p in parameters})
         for p in parameters:
+            if p.name == 'use_sim_time':
+                reason = _sim_time_conflict(p.value, proposed['clock_mode'])
+                if reason:
+                    self._reject(reason, log=True)
+                    return SetParametersResult(successful=False, reason=reason)
             if p.name not in P.BY_NAME:
                 continue
             reason = P.check(p.name, p.value, proposed)
@@ -627,6 +636,39 @@ class _StopOnSignal:
             node.finished.set_result(self.signal)
 
 
+def _sim_time_conflict(use_sim_time: Any, clock_mode: str) -> str:
+    """
+    Return why ``use_sim_time`` cannot go with this clock mode ('' when it can).
+
+    In ``realtime`` mode the node stamps its samples from the wall clock and publishes no
+    ``/clock``: a node clock following ``/clock`` would stamp nothing consistently. The node
+    refuses the combination rather than follow an outside ``/clock``; ``clock_mode:=sim``
+    publishes the simulation's own ``/clock``.
+    """
+    if use_sim_time and clock_mode == 'realtime':
+        return ('use_sim_time=true with clock_mode=realtime: the node stamps its samples from '
+                'the wall clock and publishes no /clock; use clock_mode:=sim (the node '
+                'publishes its simulation time on /clock) or leave use_sim_time false.')
+    return ''
+
+
+def usage(program: str = 'reb_node') -> str:
+    """Return the node's help: how to pass ROS arguments, and every parameter with its default."""
+    lines = [f'usage: {program} [--ros-args [-r __ns:=/NS] [--params-file FILE] '
+             '[-p NAME:=VALUE] ...]',
+             '',
+             'The reb_ros bearing node: a simulated bearing publishing vibration, cage and '
+             'shaft speed, ring pose and contact loads. It takes only ROS arguments; '
+             '`reb node --help` offers the same as flags.',
+             '',
+             'parameters (-p NAME:=VALUE; ro: at start-up only):']
+    for spec in P.PARAMETERS:
+        flag = ' (ro)' if spec.read_only else ''
+        lines.append(f'  {spec.name} = {spec.default!r}{flag}')
+        lines.append(f'      {spec.description}')
+    return '\n'.join(lines)
+
+
 def main(args: Optional[Sequence[str]] = None) -> int:
     """
     Run the bearing node until SIGINT, SIGTERM or ``duration_s``.
@@ -639,10 +681,21 @@ def main(args: Optional[Sequence[str]] = None) -> int:
     Returns
     -------
     int
-        0 after a clean stop (signal or duration); 1 when the node cannot start, or when the
-        simulator failed before ``duration_s`` was reached.
+        0 after a clean stop (signal or duration) or after ``--help``; 1 when the node
+        cannot start, or when the simulator failed before ``duration_s`` was reached; 2 for
+        arguments that are not ROS arguments (nothing is started).
     """
-    rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
+    argv = list(sys.argv if args is None else args)
+    others = remove_ros_args(args=argv)[1:]
+    if others:
+        program = os.path.basename(argv[0]) if argv else 'reb_node'
+        if set(others) & {'-h', '--help'}:
+            print(usage(program))
+            return 0
+        print(f'{program}: error: unrecognized arguments: {" ".join(others)} (the node takes '
+              f'only ROS arguments, after --ros-args; see {program} --help)', file=sys.stderr)
+        return 2
+    rclpy.init(args=argv, signal_handler_options=SignalHandlerOptions.NO)
     node = None
     status = 0
     with _StopOnSignal() as stop:

@@ -347,3 +347,32 @@ def test_reb_node_rejects_bad_numbers():
     with pytest.raises(ModelError, match=r'--speed-rpm=-5\.0 must be a finite number >= 0'):
         ros_arguments(build_parser().parse_args(['node', '--speed-rpm', '-5']))
     assert isinstance(build_parser().parse_args(['node']), argparse.Namespace)
+
+
+def _run_main(ros_env, *argv: str):
+    """Run the node's main() with ``argv`` in a child; return the finished process."""
+    import subprocess
+    import sys
+    code = ('import sys; from reb_ros.node.bearing_node import main; '
+            "sys.exit(main(['reb_node', *sys.argv[1:]]))")
+    return subprocess.run([sys.executable, '-c', code, *argv], env=ros_env,
+                          capture_output=True, text=True, timeout=60)
+
+
+def test_reb_node_help_and_arguments_that_are_not_ros_arguments(ros_env):
+    proc = _run_main(ros_env, '--help')                 # printed help, nothing started
+    assert proc.returncode == 0, proc.stderr
+    assert proc.stdout.startswith('usage: reb_node [--ros-args')
+    for spec in P.PARAMETERS:
+        assert f'  {spec.name} = ' in proc.stdout
+    proc = _run_main(ros_env, '--duration', '2', '--ros-args', '-p', 'fidelity:=reduced')
+    assert proc.returncode == 2
+    assert 'unrecognized arguments: --duration 2' in proc.stderr
+
+
+def test_use_sim_time_with_the_realtime_clock_is_refused(ros_env, fresh):
+    proc = _run_main(ros_env, '--ros-args', '-p', 'use_sim_time:=true')
+    assert proc.returncode == 1
+    assert 'use_sim_time=true with clock_mode=realtime' in proc.stderr
+    result = fresh.set_parameters([Parameter('use_sim_time', value=True)])[0]
+    assert not result.successful and 'clock_mode:=sim' in result.reason
