@@ -1,11 +1,13 @@
 # Parameters of the reb_ros bearing node (reb_node / reb node), with their defaults.
 #   reb_node --ros-args --params-file config/bearing.params.yaml -p shaft_speed:=31.4
-# The top-level key is the node name ("bearing" by default; with -r __node:=NAME use NAME, or
-# "/**" for any node). Write doubles with a decimal point (1600.0, not 1600): ROS types
-# parameters strictly. (ro) marks read-only parameters: set them at start-up; a change needs a
-# new simulator or bag. The others can be set at run time and are validated (a rejected value
-# comes back with a reason naming the parameter, the value and why).
-bearing:
+# The top-level key "/**" matches the node under any name and namespace (-r __ns:=/line1,
+# -r __node:=NAME); a key "/line1/bearing" would apply to that one node only. The node logs the
+# parameters that were set at start-up and warns about any it does not have (a typo). Write
+# doubles with a decimal point (1600.0, not 1600): ROS types parameters strictly. (ro) marks
+# read-only parameters: set them at start-up; a change needs a new simulator or bag. The others
+# can be set at run time and are validated (a rejected value comes back with a reason naming
+# the parameter, the value and why).
+/**:
   ros__parameters:
     # --- the simulated bearing (ro) -------------------------------------------------------
     # Bearing spec: a bundled name or the path of a spec YAML file. Bundled (config/bearings):

@@ -15,6 +15,7 @@ from __future__ import annotations
 
 from collections import deque
 import dataclasses
+import difflib
 import math
 import os
 import signal
@@ -43,7 +44,7 @@ from sensor_msgs.msg import Imu
 from std_msgs.msg import Float64, Float64MultiArray
 
 from .. import __version__
-from ..defaults import default_load
+from ..defaults import RPM, default_load
 from ..errors import BagError, ModelError, RebError
 from ..io.encoder import TOPIC_TYPES
 from ..sim.realtime import RealtimeRunner, slice_block
@@ -61,6 +62,8 @@ MESSAGE_CLASSES = {
     'std_msgs/msg/Float64MultiArray': Float64MultiArray,
 }
 BEHIND_AFTER_S = 0.5
+#: Parameters every rclpy node declares itself (not warned about as unknown overrides).
+ROS_PARAMETERS = ('use_sim_time', 'start_type_description_service')
 RECORD_FLUSH_S = 0.5
 COMMAND_SPEED = 'cmd/shaft_speed'
 COMMAND_LOAD = 'cmd/load'
@@ -170,11 +173,14 @@ class BearingNode(Node):
         self._encoder.start(sample_rate=float(s.sample_rate_hz), t0=0.0, t0_ns=self._t0_ns,
                             fidelity=self.fidelity)
         self.runner.start()
+        given = sorted(self._overridden & set(P.BY_NAME))
         self.get_logger().info(
-            f'{self.spec.name}: {s.sample_rate_hz} Hz, fidelity {self.fidelity} '
+            f'{self.spec.name}: {s.shaft_speed / RPM:g} rpm ({s.shaft_speed:.6g} rad/s), '
+            f'load {s.radial_load:g} N radial, {s.axial_load:g} N axial, '
+            f'{s.sample_rate_hz} Hz, fidelity {self.fidelity} '
             f'({self._fidelity_note}), clock {s.clock_mode}, damage '
             f'{list(s.damage) or "none"}, recording '
-            f'{self._record_state()}.')
+            f'{self._record_state()}; set at start-up: {", ".join(given) or "nothing"}.')
 
     # ------------------------------------------------------------------ parameters
     def _declare_parameters(self) -> None:
@@ -199,6 +205,14 @@ class BearingNode(Node):
         # Parameters given on the command line or in a parameters file (rclpy keeps them in
         # _parameter_overrides): the bearing-dependent defaults below leave those alone.
         self._overridden = set(getattr(self, '_parameter_overrides', None) or ())
+        for name in sorted(self._overridden - set(P.BY_NAME)):
+            if name in ROS_PARAMETERS or name.startswith('qos_overrides.'):
+                continue
+            near = difflib.get_close_matches(name, list(P.BY_NAME), n=1)
+            hint = f'; did you mean {near[0]}?' if near else ''
+            self.get_logger().warning(
+                f'Parameter {name} (command line or parameters file) is not a parameter of '
+                f'this node: ignored{hint}')
 
     def _on_set_parameters(self, parameters: list[Parameter]) -> SetParametersResult:
         proposed = dict(self._values)

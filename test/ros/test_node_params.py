@@ -104,7 +104,7 @@ def fresh(node):
 
 def test_params_file_documents_every_parameter_with_its_default():
     text = PARAMS_FILE.read_text(encoding='utf-8')
-    values = yaml.safe_load(text)['bearing']['ros__parameters']
+    values = yaml.safe_load(text)['/**']['ros__parameters']
     assert list(values) == [p.name for p in P.PARAMETERS]
     for spec in P.PARAMETERS:
         value = values[spec.name]
@@ -376,3 +376,29 @@ def test_use_sim_time_with_the_realtime_clock_is_refused(ros_env, fresh):
     assert 'use_sim_time=true with clock_mode=realtime' in proc.stderr
     result = fresh.set_parameters([Parameter('use_sim_time', value=True)])[0]
     assert not result.successful and 'clock_mode:=sim' in result.reason
+
+
+def test_the_shipped_params_file_applies_to_a_namespaced_node(ros_env, tmp_path):
+    """The README's reb_node -r __ns:=/line1 --params-file config/bearing.params.yaml."""
+    text = PARAMS_FILE.read_text(encoding='utf-8')
+    assert 'radial_load: 1600.0' in text
+    changed = tmp_path / 'params.yaml'
+    changed.write_text(text.replace('radial_load: 1600.0', 'radial_load: 1234.0'))
+    n, context = make_node('-r', '__ns:=/line1', '-r', '__node:=brg', '--params-file',
+                           str(changed), '-p', 'fidelity:=reduced')
+    try:
+        assert n.get_fully_qualified_name() == '/line1/brg'
+        assert n.get_parameter('radial_load').value == 1234.0
+    finally:
+        close_node(n, context)
+
+
+def test_start_up_line_and_a_warning_for_an_unknown_override(ros_env):
+    proc = _run_main(ros_env, '--ros-args', '-p', 'fidelity:=reduced', '-p',
+                     'radial_laod:=800.0', '-p', 'shaft_speed:=31.4159', '-p',
+                     'duration_s:=0.05')
+    assert proc.returncode == 0, proc.stderr
+    assert ('Parameter radial_laod (command line or parameters file) is not a parameter of '
+            'this node: ignored; did you mean radial_load?') in proc.stderr
+    assert '300 rpm (31.4159 rad/s), load 1600 N radial, 0 N axial' in proc.stderr
+    assert 'set at start-up: duration_s, fidelity, shaft_speed.' in proc.stderr
