@@ -155,6 +155,10 @@ class BearingNode(Node):
         self._encoder = self._make_encoder()
         if s.record:
             self._open_bag()
+            if self._record_error:
+                # Asked to record and cannot: refuse to start (the run-time failures, a full
+                # disk, stop the recording and keep publishing).
+                raise BagError(f'Recording cannot start: {self._record_error}')
         # Validate first (a rejection carries its reason), act once the values are set.
         self.add_on_set_parameters_callback(self._on_set_parameters)
         self.add_post_set_parameters_callback(self._after_set_parameters)
@@ -414,7 +418,7 @@ class BearingNode(Node):
                 split_size_bytes=split_bytes or None)
         except BagError as exc:
             self._record_path = str(path)
-            self._record_failed(str(exc))
+            self._record_error = ' '.join(str(exc).split())
             return
         self._record_path = str(path)
 

@@ -402,3 +402,15 @@ def test_start_up_line_and_a_warning_for_an_unknown_override(ros_env):
             'this node: ignored; did you mean radial_load?') in proc.stderr
     assert '300 rpm (31.4159 rad/s), load 1600 N radial, 0 N axial' in proc.stderr
     assert 'set at start-up: duration_s, fidelity, shaft_speed.' in proc.stderr
+
+
+def test_a_recording_that_cannot_start_stops_the_node_with_status_1(ros_env, tmp_path):
+    taken = tmp_path / 'taken'
+    taken.mkdir()
+    (taken / 'other.txt').write_text('not a bag')
+    for where in (str(taken), '/proc/no_such_dir/bag'):
+        proc = _run_main(ros_env, '--ros-args', '-p', 'fidelity:=reduced', '-p', 'record:=true',
+                         '-p', f'record_dir:={where}', '-p', 'duration_s:=0.5')
+        assert proc.returncode == 1, proc.stderr
+        assert 'Recording cannot start' in proc.stderr and where in proc.stderr
+    assert [p.name for p in taken.iterdir()] == ['other.txt']      # nothing written there
