@@ -199,7 +199,7 @@ class BearingNode(Node):
                     param = self.declare_parameter(spec.name, spec.default, spec.descriptor())
             except (InvalidParameterTypeException, InvalidParameterValueException) as exc:
                 message = (f'Parameter {spec.name}: {" ".join(str(exc).split())} (default '
-                           f'{spec.default!r}; write floats with a decimal point).')
+                           f'{spec.default!r}; {_type_hint(spec)}).')
                 raise P.ParameterError(message) from None
             value = param.value
             if isinstance(value, (list, tuple)) or type(value).__name__ == 'array':
@@ -652,6 +652,21 @@ class _StopOnSignal:
             raise KeyboardInterrupt(self.signal)
         if not node.finished.done():
             node.finished.set_result(self.signal)
+
+
+def _type_hint(spec: P.ParamSpec) -> str:
+    """Return how to write a value of the parameter's ROS type on the command line."""
+    d = spec.default
+    if isinstance(d, bool):
+        return f'write true or false: {spec.name}:=true'
+    if isinstance(d, int):
+        return f'write a whole number, without a decimal point: {spec.name}:={d}'
+    if isinstance(d, float):
+        return f'write a double with a decimal point: {spec.name}:={float(d)!r}'
+    if isinstance(d, list):
+        example = {'damage': 'outer:width=0.0847,depth=0.13e-3'}.get(spec.name, 'TEXT')
+        return f'write a list of strings, quoted: "{spec.name}:=[\'{example}\']"'
+    return f'write a string: {spec.name}:=TEXT'
 
 
 def _sim_time_conflict(use_sim_time: Any, clock_mode: str) -> str:

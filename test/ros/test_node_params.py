@@ -188,8 +188,9 @@ def test_params_file_and_overrides_at_start(ros_env):
 
 
 @pytest.mark.parametrize('override, words', [
-    ('sample_rate_hz:=10240.0', ['sample_rate_hz']),
-    ('shaft_speed:=20', ['shaft_speed', 'decimal point']),
+    ('sample_rate_hz:=10240.0', ['sample_rate_hz', 'whole number', 'sample_rate_hz:=10240']),
+    ('shaft_speed:=20', ['shaft_speed', 'decimal point', 'shaft_speed:=20.94']),
+    ('damage:=outer:width=0.1,depth=1e-4', ['damage', 'list of strings', '"damage:=[']),
     ('fidelity:=turbo', ['fidelity', 'turbo']),
     ('damage:=["outer:width=0.1,depth=-1e-4"]', ['damage', 'depth']),
     ('damage:=["ball12:width=0.1,depth=1e-4"]', ['damage', 'ball12']),
