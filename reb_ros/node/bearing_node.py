@@ -405,7 +405,7 @@ class BearingNode(Node):
         from ..io import BagWriter, RunMetadata
 
         s = self.settings
-        path = P.bag_directory(s.record_dir, self.get_name())
+        path = P.bag_directory(s.record_dir, self.get_fully_qualified_name())
         metadata = RunMetadata.of(
             self.sim, command_line=' '.join(sys.argv), damage=s.damage,
             node=self.get_fully_qualified_name(), clock_mode=s.clock_mode, version=__version__)
@@ -544,10 +544,20 @@ class BearingNode(Node):
             record_error=self._record_error,
             error=self._sim_error)
 
+    def diagnostic_status(self) -> Any:
+        """
+        Return the node's DiagnosticStatus now.
+
+        Named by the fully qualified node name (``/rig1/bearing: simulator``), its hardware id
+        the bearing and that name (``ER16K /rig1/bearing``), so that two rigs differ.
+        """
+        fqn = self.get_fully_qualified_name()
+        return diag.to_status(self.health(), f'{fqn}: simulator', f'{self.spec.name} {fqn}')
+
     def _on_diagnostics(self) -> None:
         if self._closed:
             return
-        status = diag.to_status(self.health(), f'{self.get_name()}: simulator', self.spec.name)
+        status = self.diagnostic_status()
         self._diag_pub.publish(diag.to_array(status, self.get_clock().now().to_msg()))
         self._rejected_recently = 0
 

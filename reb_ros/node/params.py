@@ -270,18 +270,28 @@ def bag_directory(record_dir: str, node_name: str,
     record_dir : str
         The ``record_dir`` parameter: a bag directory, or a parent when it ends in ``/``.
     node_name : str
-        Node name, the prefix of a generated directory name.
+        The node's fully qualified name (``/rig1/bearing``) or its name: the prefix of a
+        generated directory name, namespace included (``rig1_bearing_...``), so that two
+        rigs recording into one parent do not share a name.
     now : datetime, optional
         Time for the generated name; default now (local time).
 
     Returns
     -------
     pathlib.Path
-        ``record_dir`` itself, or ``record_dir/<node>_<YYYYmmdd_HHMMSS>``.
+        ``record_dir`` itself, or ``record_dir/<namespace>_<node>_<YYYYmmdd_HHMMSS>``, with
+        ``_2``, ``_3``, ... appended when that directory exists already (two nodes of the
+        same name started in the same second).
     """
     if not record_dir or record_dir.endswith(('/', '\\')):
         now = now or datetime.datetime.now()
-        return Path(record_dir or '.') / f'{node_name}_{now:%Y%m%d_%H%M%S}'
+        prefix = '_'.join(part for part in node_name.split('/') if part) or 'bearing'
+        base = Path(record_dir or '.') / f'{prefix}_{now:%Y%m%d_%H%M%S}'
+        path, n = base, 1
+        while path.exists():
+            n += 1
+            path = base.with_name(f'{base.name}_{n}')
+        return path
     return Path(record_dir)
 
 

@@ -168,6 +168,16 @@ def test_bag_directory_parent_or_exact():
     assert P.bag_directory('/tmp/x/run1', 'bearing', now) == Path('/tmp/x/run1')
 
 
+def test_two_rigs_get_their_own_bag_directories(tmp_path):
+    now = datetime.datetime(2024, 5, 6, 7, 8, 9)
+    parent = f'{tmp_path}/'
+    one = P.bag_directory(parent, '/rig1/bearing', now)
+    two = P.bag_directory(parent, '/rig2/bearing', now)
+    assert one.name == 'rig1_bearing_20240506_070809' and two != one
+    one.mkdir()                           # a node of the same name, started the same second
+    assert P.bag_directory(parent, '/rig1/bearing', now).name == one.name + '_2'
+
+
 # ------------------------------------------------------------------ start-up
 
 def test_params_file_and_overrides_at_start(ros_env):
@@ -415,3 +425,13 @@ def test_a_recording_that_cannot_start_stops_the_node_with_status_1(ros_env, tmp
         assert proc.returncode == 1, proc.stderr
         assert 'Recording cannot start' in proc.stderr and where in proc.stderr
     assert [p.name for p in taken.iterdir()] == ['other.txt']      # nothing written there
+
+
+def test_diagnostics_name_the_rig(ros_env):
+    n, context = make_node('-r', '__ns:=/rig1', '-p', 'fidelity:=reduced')
+    try:
+        status = n.diagnostic_status()
+        assert status.name == '/rig1/bearing: simulator'
+        assert status.hardware_id == 'ER16K /rig1/bearing'
+    finally:
+        close_node(n, context)
