@@ -33,7 +33,8 @@
     # Inner-ring speed (rad/s; 20.944 = 200 rpm). Setting it at run time commands a ramp at
     # max_shaft_acceleration, like a cmd/shaft_speed message.
     shaft_speed: 20.943951023931955
-    # Radial force on the inner ring along -y (N). Setting it at run time is a load command.
+    # Radial force on the inner ring along -y (N). Setting it at run time is a load command
+    # (a ramp at max_load_rate).
     radial_load: 1600.0
     # Axial force on the inner ring along +z (N).
     axial_load: 0.0
@@ -44,6 +45,9 @@
     max_shaft_speed: 1000.0
     # Ramp rate of speed commands (rad/s^2): a step command becomes a ramp.
     max_shaft_acceleration: 50.0
+    # Ramp rate of load commands (N/s, on the force vector; the moment ramps over the same
+    # time): a step command becomes a ramp.
+    max_load_rate: 10000.0
     # Largest accepted force (N, magnitude of the cmd/load force vector).
     max_load: 50000.0
     # Largest accepted moment (N m, magnitude of the cmd/load torque vector).

@@ -139,7 +139,9 @@ def test_bad_commands_are_refused(spec):
     with pytest.raises(ModelError):
         runner.command_speed(float('nan'), 10.0)
     with pytest.raises(ModelError):
-        runner.command_load([0.0, float('inf'), 0.0], [0.0, 0.0, 0.0])
+        runner.command_load([0.0, float('inf'), 0.0], [0.0, 0.0, 0.0], 1e4)
+    with pytest.raises(ModelError, match='max_rate=0.0'):
+        runner.command_load([0.0, -100.0, 0.0], [0.0, 0.0, 0.0], 0.0)
     with pytest.raises(ModelError):
         RealtimeRunner(Simulator(spec, RunConfig(fidelity='reduced')), mode='fast')
 
@@ -169,3 +171,18 @@ def test_a_command_during_a_ramp_keeps_the_acceleration_limit(spec):
     assert shaft[-1] == pytest.approx(60.0)
     with pytest.raises(ModelError, match='max_accel'):
         sim.set_speed(10.0, max_accel=0.0)
+
+
+def test_a_load_command_ramps_instead_of_stepping(spec):
+    """A 1600 N load step rings the contact modes (thousands of m/s^2); a ramp does not."""
+    peaks = {}
+    for name, rate in (('step', None), ('ramp', 1.0e4)):
+        sim = Simulator(spec, RunConfig(fidelity='reduced'))
+        sim.advance(2048)                                   # past the start transient
+        sim.set_load((0.0, -3200.0, 0.0), max_rate=rate)
+        block = sim.advance(4096)
+        peaks[name] = float(np.max(np.abs(block.acceleration[:, 1])))
+        if rate:
+            assert sim.load()[1] == pytest.approx(-3200.0)        # the ramp ended: 0.16 s
+    # Measured on the healthy ER16K (reduced): 2345 m/s^2 after the step, 1.05 on the ramp.
+    assert peaks['ramp'] < 0.01 * peaks['step'], peaks

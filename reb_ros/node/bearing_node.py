@@ -244,7 +244,8 @@ class BearingNode(Node):
                                       float(self._values['max_shaft_acceleration']))
         if 'radial_load' in changed or 'axial_load' in changed:
             self._accept()
-            self.runner.command_load(self._param_force(), (0.0, 0.0, 0.0))
+            self.runner.command_load(self._param_force(), (0.0, 0.0, 0.0),
+                                     float(self._values['max_load_rate']))
         if 'publish_period_s' in changed:
             self._publish_timer.timer_period_ns = int(changed['publish_period_s'] * _NS)
 
@@ -396,7 +397,7 @@ class BearingNode(Node):
                       f'max_moment={max_moment:g} N m')
         else:
             self._accept()
-            self.runner.command_load(force, moment)
+            self.runner.command_load(force, moment, float(self._values['max_load_rate']))
             return
         self._reject(reason + '; the previous command stays.')
 

@@ -104,7 +104,8 @@ PARAMETERS: tuple[ParamSpec, ...] = (
               low=0.0, high=1.0e4),
     ParamSpec('radial_load', D.LOAD,
               'Radial force on the inner ring along -y (N): initial value; setting it at run '
-              'time commands a load step like cmd/load.', low=-1.0e6, high=1.0e6),
+              'time commands a load ramp at max_load_rate like cmd/load.', low=-1.0e6,
+              high=1.0e6),
     ParamSpec('axial_load', 0.0,
               'Axial force on the inner ring along +z (N): initial value; settable at run '
               'time like radial_load.', low=-1.0e6, high=1.0e6),
@@ -114,6 +115,9 @@ PARAMETERS: tuple[ParamSpec, ...] = (
     ParamSpec('max_shaft_acceleration', 50.0,
               'Ramp rate of speed commands (rad/s^2): a step command becomes a ramp.',
               low=1.0e-3, high=1.0e6),
+    ParamSpec('max_load_rate', 1.0e4,
+              'Ramp rate of load commands (N/s, on the force vector; the moment ramps over the '
+              'same time): a step command becomes a ramp.', low=1.0, high=1.0e9),
     ParamSpec('max_load', 50000.0,
               'Largest accepted force command (N, magnitude of the force vector).',
               low=0.0, high=1.0e6),
@@ -314,6 +318,7 @@ class Settings:
     axial_load: float
     max_shaft_speed: float
     max_shaft_acceleration: float
+    max_load_rate: float
     max_load: float
     max_moment: float
     publish_period_s: float

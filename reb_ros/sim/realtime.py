@@ -128,13 +128,18 @@ class RealtimeRunner:
         with self._cond:
             self._commands.append(('speed', omega, max_accel))
 
-    def command_load(self, force: Sequence[float], moment: Sequence[float]) -> None:
-        """Set the load on the rotating ring (N, N m), next block edge."""
+    def command_load(self, force: Sequence[float], moment: Sequence[float],
+                     max_rate: float) -> None:
+        """Ramp the load on the rotating ring to (N, N m) at max_rate (N/s), next block edge."""
         row = np.array([*force, *moment], dtype=float)
+        max_rate = float(max_rate)
         if row.shape != (6,) or not np.all(np.isfinite(row)):
             raise ModelError(f'load command {row.tolist()} must be 6 finite numbers.')
+        if not (math.isfinite(max_rate) and max_rate > 0.0):
+            raise ModelError(f'load command max_rate={max_rate!r} N/s must be finite and '
+                             'positive.')
         with self._cond:
-            self._commands.append(('load', row[:3].copy(), row[3:].copy()))
+            self._commands.append(('load', row[:3].copy(), row[3:].copy(), max_rate))
 
     # ---------------------------------------------------------------- output
     def due_time(self) -> float:
@@ -202,7 +207,7 @@ class RealtimeRunner:
                 _, omega, accel = cmd
                 self.sim.set_speed(omega, max_accel=accel)
             else:
-                self.sim.set_load(cmd[1], cmd[2])
+                self.sim.set_load(cmd[1], cmd[2], max_rate=cmd[3])
 
     def _work(self) -> None:
         dt = self.sim.sample_dt

@@ -278,12 +278,23 @@ class Simulator:
             self._sp_v = np.array([[omega]])
 
     def set_load(self, force: Sequence[float], moment: Sequence[float] = (0.0, 0.0, 0.0),
-                 ramp_time: float = 0.0) -> None:
-        """Ramp the load on the inner ring to force (N) and moment (N m)."""
+                 ramp_time: float = 0.0, max_rate: float | None = None) -> None:
+        """
+        Ramp the load on the inner ring to force (N) and moment (N m).
+
+        The ramp lasts ``ramp_time`` (s) or, with ``max_rate`` (N/s), as long as the change of
+        the force vector needs at that rate from the present load (the moment ramps over the
+        same time). A step (no ramp) excites the ring's contact modes: thousands of m/s^2.
+        """
         row = np.array([*force, *moment], dtype=float)
         if row.shape != (6,) or not np.all(np.isfinite(row)):
             raise ModelError(f'load={row.tolist()} must be 6 finite numbers (N, N m).')
         now = self._profile_now(self._ld_t, self._ld_v)
+        if max_rate is not None:
+            max_rate = _finite('max_rate', max_rate)
+            if max_rate <= 0.0:
+                raise ModelError(f'max_rate={max_rate!r} N/s must be positive.')
+            ramp_time = float(np.linalg.norm(row[:3] - now[:3])) / max_rate
         if ramp_time > 0.0:
             self._ld_t = np.array([self.t, self.t + ramp_time])
             self._ld_v = np.array([now, row])

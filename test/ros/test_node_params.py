@@ -43,8 +43,8 @@ class FakeRunner:
     def command_speed(self, omega, max_accel):
         self.commands.append(('speed', omega, max_accel))
 
-    def command_load(self, force, moment):
-        self.commands.append(('load', tuple(force), tuple(moment)))
+    def command_load(self, force, moment, max_rate):
+        self.commands.append(('load', tuple(force), tuple(moment), max_rate))
 
     def stats(self):
         return self.real.stats()
@@ -253,7 +253,8 @@ def test_runtime_changes_become_commands(fresh):
     assert fresh.set_parameters([Parameter('shaft_speed', value=30.0)])[0].successful
     assert fresh.runner.commands[-1] == ('speed', 30.0, 20.0)
     assert fresh.set_parameters([Parameter('radial_load', value=2500.0)])[0].successful
-    assert fresh.runner.commands[-1] == ('load', (0.0, -2500.0, 0.0), (0.0, 0.0, 0.0))
+    assert fresh.runner.commands[-1] == ('load', (0.0, -2500.0, 0.0), (0.0, 0.0, 0.0),
+                                         fresh.get_parameter('max_load_rate').value)
     # Both in one atomic change: the check sees the new limit.
     result = fresh.set_parameters_atomically([Parameter('max_shaft_speed', value=2000.0),
                                               Parameter('shaft_speed', value=1500.0)])
@@ -303,7 +304,8 @@ def test_good_commands_reach_the_runner(fresh):
     fresh._on_load(_wrench(0.0, -3000.0, 100.0, frame=''))
     assert fresh.runner.commands == [
         ('speed', 41.0, fresh.get_parameter('max_shaft_acceleration').value),
-        ('load', (0.0, -3000.0, 100.0), (0.0, 0.0, 0.0)),
+        ('load', (0.0, -3000.0, 100.0), (0.0, 0.0, 0.0),
+         fresh.get_parameter('max_load_rate').value),
     ]
 
 
