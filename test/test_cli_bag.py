@@ -75,6 +75,8 @@ def test_info_json(bag):
     info = json.loads(proc.stdout)
     n = 6 * 1024
     assert info['complete'] is True
+    assert info['truncated'] is False and info['truncated_files'] == []
+    assert 'stale_metadata_counts' not in info
     assert info['start_ns'] == 1_000_000_000
     assert info['duration_s'] == pytest.approx((n - 1) / RATE, abs=1e-9)
     assert info['message_count'] == n + 4 * len(range(0, n, DECIM)) + 6
@@ -104,9 +106,30 @@ def test_recover_makes_a_crashed_bag_readable(bag, tmp_path):
     last = crashed / 'rec_2.mcap'
     data = last.read_bytes()
     last.write_bytes(data[:len(data) // 2])
+    stale = read_bag(path).topics['/line1/vibration'][1]
     info = reb('bag', 'info', str(crashed))
-    assert info.returncode == 0 and 'NOT FINISHED' in info.stdout
-    assert 'reb bag recover' in info.stdout
+    # Truncated: exit 1, the stale counts of metadata.yaml replaced by what the complete
+    # chunks hold (checked below against the recovered bag), and the command that recovers it.
+    assert info.returncode == 1 and '[TRUNCATED: rec_2.mcap unfinished' in info.stdout
+    assert f'run: reb bag recover {crashed}' in info.stdout
+    assert 'readable from complete chunks' in info.stdout and 'stale' in info.stdout
+    assert info.stderr.count('\n') == 1 and 'rec_2.mcap' in info.stderr
+    assert info.stderr.rstrip().endswith(f'Run: reb bag recover {crashed}')
+    lines = {line.split()[0]: line.split() for line in info.stdout.splitlines()
+             if line.startswith('  /')}
+    readable = int(lines['/line1/vibration'][2])
+    assert lines['/line1/vibration'][3] == '-'
+    assert readable < stale
+    as_json = reb('bag', 'info', '--json', str(crashed))
+    assert as_json.returncode == 1 and as_json.stderr == info.stderr
+    report = json.loads(as_json.stdout)
+    assert report['truncated'] is True and report['complete'] is False
+    assert report['truncated_files'] == ['rec_2.mcap']
+    assert report['recover_command'] == f'reb bag recover {crashed}'
+    assert report['topics']['/line1/vibration'] == {'type': 'sensor_msgs/msg/Imu',
+                                                    'count': readable, 'rate_hz': None}
+    assert report['stale_metadata_counts']['topics']['/line1/vibration'] == stale
+    assert report['message_count'] == sum(t['count'] for t in report['topics'].values())
     # The library says the bag is truncated and can be recovered; the CLI adds the command.
     analyze = reb('analyze', str(crashed))
     assert analyze.returncode == 1 and analyze.stderr.count('\n') == 1
@@ -121,6 +144,9 @@ def test_recover_makes_a_crashed_bag_readable(bag, tmp_path):
     assert (crashed / 'rec_2.mcap.broken').is_file()
     recovered = read_bag(crashed)
     n = recovered.vibration.shape[0]
+    assert n == readable
+    assert {t: c for t, (_, c) in recovered.topics.items()} == {
+        t: v['count'] for t, v in report['topics'].items()}
     assert 4 * 1024 <= n < 6 * 1024
     assert np.array_equal(recovered.vibration, cat(blocks, 'acceleration')[:n])
     assert recovered.metadata['reb.spec'] == SPEC_TEXT

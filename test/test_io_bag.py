@@ -23,7 +23,8 @@ import pytest
 import yaml
 
 from reb_ros.errors import BagError, BagTruncatedError
-from reb_ros.io import TOPIC_TYPES, BagWriter, BlockEncoder, read_bag, recover_bag
+from reb_ros.io import (TOPIC_TYPES, BagWriter, BlockEncoder, describe_bag, read_bag,
+                        readable_topics, recover_bag)
 from reb_ros.samples import SampleBlock
 
 RATE = 10240.0
@@ -449,10 +450,23 @@ def test_recovery_keeps_every_complete_chunk(tmp_path):
     # The library says what is wrong and that the bag can be recovered, in no CLI's words.
     with pytest.raises(BagTruncatedError, match='live_0.mcap is truncated.*can be recovered'):
         read_bag(crashed)
-
-    report = recover_bag(crashed)
+    # What the complete chunks hold is counted without touching the bag; metadata.yaml is
+    # stale and the summary says which file is unfinished.
     n = 2 * N_BLOCK
     m = len(range(0, n, DECIM))
+    assert readable_topics(crashed) == {
+        '/vibration': ('sensor_msgs/msg/Imu', n),
+        '/cage_speed': ('geometry_msgs/msg/TwistStamped', m),
+        '/shaft_speed': ('geometry_msgs/msg/TwistStamped', m),
+        '/ring_pose': ('geometry_msgs/msg/PoseStamped', m),
+        '/contact_loads': ('std_msgs/msg/Float64MultiArray', m)}
+    assert (crashed / 'live_0.mcap').stat().st_size == cut
+    assert not (crashed / 'live_0.mcap.broken').exists()
+    summary = describe_bag(crashed).as_dict()
+    assert summary['truncated'] is True and summary['truncated_files'] == ['live_0.mcap']
+    assert describe_bag(live).as_dict()['truncated'] is False
+
+    report = recover_bag(crashed)
     assert not report.was_complete
     assert report.message_counts == {'/vibration': n, '/cage_speed': m, '/shaft_speed': m,
                                      '/ring_pose': m, '/contact_loads': m}

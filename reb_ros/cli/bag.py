@@ -3,9 +3,13 @@ Inspect and repair rosbag2 MCAP bags: ``reb bag info DIR`` and ``reb bag recover
 
 ``info`` prints the topics (type, count, rate = count / bag duration), the start and duration,
 the storage files and the stored run metadata (bearing spec, command line, fidelity) from
-``metadata.yaml``; ``--json`` prints the same as one object. ``recover`` rebuilds the files and
-``metadata.yaml`` of a bag whose writer died (originals are kept as ``*.mcap.broken``) and exits
-0 once the bag is readable.
+``metadata.yaml``; ``--json`` prints the same as one object. On a truncated bag (a storage file
+without its MCAP summary and footer: its writer died) ``info`` prints instead the counts its
+complete chunks hold, marked as such (``metadata.yaml``'s are stale), names the unfinished
+files and ``reb bag recover DIR``, and exits 1; ``--json`` then has ``"truncated": true``,
+``truncated_files``, ``recover_command`` and ``stale_metadata_counts``. ``recover`` rebuilds the
+files and ``metadata.yaml`` of a bag whose writer died (originals are kept as
+``*.mcap.broken``) and exits 0 once the bag is readable.
 """
 
 from __future__ import annotations
@@ -13,6 +17,8 @@ from __future__ import annotations
 import argparse
 from datetime import datetime, timezone
 import json
+import shlex
+from typing import Optional
 
 from ..errors import BagError
 from . import add_commands
@@ -56,15 +62,74 @@ def _size_text(size: int) -> str:
     return f'{size} B'
 
 
-def _print_info(summary: object) -> None:
-    state = 'complete' if summary.complete else (
-        f'NOT FINISHED (its writer died or is running; run: reb bag recover {summary.path})')
+def _recover_command(summary: object) -> str:
+    return f'reb bag recover {shlex.quote(str(summary.path))}'
+
+
+def _readable(summary: object) -> Optional[dict[str, tuple[str, int]]]:
+    """
+    Return topic -> (type, count) of a truncated bag's complete chunks; None if it is complete.
+
+    Every topic of ``metadata.yaml`` is listed, with 0 where no complete chunk holds one.
+    """
+    from ..io import readable_topics
+
+    if not summary.truncated_files:
+        return None
+    try:
+        found = readable_topics(summary.path)
+    except BagError:
+        found = {}
+    counts = {t: (msgtype, 0) for t, (msgtype, _) in summary.topics.items()}
+    counts.update(found)
+    return counts
+
+
+def _truncated_error(summary: object) -> BagError:
+    states = [f'{f.name} ' + ('is missing' if f.size_bytes < 0 else
+                              'lacks its MCAP summary and footer')
+              for f in summary.files if not f.complete]
+    message = (f'The bag {str(summary.path)!r} is truncated: {", ".join(states)} (its writer '
+               'died or is still writing), so the counts of metadata.yaml are stale. Run: '
+               + _recover_command(summary))
+    return BagError(message)
+
+
+def _info_dict(summary: object, readable: Optional[dict[str, tuple[str, int]]]) -> dict:
+    """``summary.as_dict()``; for a truncated bag, with the counts of its complete chunks."""
+    info = summary.as_dict()
+    if readable is None:
+        return info
+    info['stale_metadata_counts'] = {
+        'message_count': info['message_count'],
+        'topics': {t: v['count'] for t, v in info['topics'].items()}}
+    info['message_count'] = sum(n for _, n in readable.values())
+    info['topics'] = {t: {'type': msgtype, 'count': n, 'rate_hz': None}
+                      for t, (msgtype, n) in readable.items()}
+    info['recover_command'] = _recover_command(summary)
+    return info
+
+
+def _print_info(summary: object, readable: Optional[dict[str, tuple[str, int]]]) -> None:
+    if readable is None:
+        state = 'complete' if summary.complete else 'no storage file'
+        messages = f'{summary.message_count} in {len(summary.files)} file(s)'
+        duration = f'{summary.duration_s:.6f} s'
+        topics, rates = summary.topics, summary.rates_hz
+    else:
+        state = (f'TRUNCATED: {", ".join(summary.truncated_files)} unfinished (its writer died '
+                 f'or is running; run: {_recover_command(summary)})')
+        messages = (f'{sum(n for _, n in readable.values())} readable from complete chunks in '
+                    f'{len(summary.files)} file(s) (metadata.yaml says {summary.message_count}, '
+                    'stale)')
+        duration = f'{summary.duration_s:.6f} s (metadata.yaml, stale)'
+        topics, rates = readable, {t: float('nan') for t in readable}
     run = summary.run_metadata
     rows = [
         ('bag', f'{summary.path}  [{state}]'),
         ('start', _start_text(summary.start_ns)),
-        ('duration', f'{summary.duration_s:.6f} s'),
-        ('messages', f'{summary.message_count} in {len(summary.files)} file(s)'),
+        ('duration', duration),
+        ('messages', messages),
         ('spec', summary.spec_name or '-'),
         ('fidelity', run.fidelity or '-'),
         ('command', run.command_line or '-'),
@@ -73,23 +138,23 @@ def _print_info(summary: object) -> None:
         rows.append(('sample rate', f'{run.sample_rate_hz:g} Hz'))
     for key, value in rows:
         print(f'{key + ":":<13}{value}')
-    rates = summary.rates_hz
-    print('topics:')
-    width = max((len(t) for t in summary.topics), default=0)
-    type_width = max((len(m) for m, _ in summary.topics.values()), default=0)
-    for topic, (msgtype, count) in summary.topics.items():
+    print('topics:' if readable is None else
+          'topics (messages readable from complete chunks; rates after recovery):')
+    width = max((len(t) for t in topics), default=0)
+    type_width = max((len(m) for m, _ in topics.values()), default=0)
+    for topic, (msgtype, count) in topics.items():
         rate = rates[topic]
         rate_text = '-' if rate != rate else f'{rate:.3f} Hz'
         print(f'  {topic:<{width}}  {msgtype:<{type_width}}  {count:>10}  {rate_text:>14}')
     print('files:')
     for f in summary.files:
-        flag = '' if f.complete else '  (unfinished)'
+        flag = '' if f.complete else '  (unfinished: count stale)'
         print(f'  {f.name}  {_size_text(f.size_bytes):>9}  {f.message_count:>10} messages  '
               f'{f.duration_ns / 1e9:.3f} s from {f.start_ns / 1e9:.3f} s{flag}')
 
 
 def run(args: argparse.Namespace) -> int:
-    """Run ``reb bag info`` or ``reb bag recover``; a BagError if the bag stays unreadable."""
+    """Run ``reb bag info`` or ``reb bag recover``; a BagError for a truncated/unreadable bag."""
     from ..io import check_bag, describe_bag, recover_bag
 
     if args.bag_command == 'info':
@@ -99,10 +164,14 @@ def run(args: argparse.Namespace) -> int:
             if not text:
                 raise BagError(f'The bag {str(summary.path)!r} stores no bearing spec.')
             print(text, end='' if text.endswith('\n') else '\n')
-        elif args.json:
-            print(json.dumps(summary.as_dict(), indent=2))
+            return 0
+        readable = _readable(summary)
+        if args.json:
+            print(json.dumps(_info_dict(summary, readable), indent=2))
         else:
-            _print_info(summary)
+            _print_info(summary, readable)
+        if readable is not None:
+            raise _truncated_error(summary)
         return 0
     report = recover_bag(args.bag)
     print(report.describe())

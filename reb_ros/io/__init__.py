@@ -11,9 +11,10 @@ Modules: ``encoder`` (SampleBlock -> CDR), ``messages`` (typestore and fixed-lay
 from .encoder import TOPIC_TYPES, BlockEncoder
 from .metadata import RunMetadata, read_run_metadata
 from .reader import BagData, BagSummary, FileSummary, check_bag, describe_bag, read_bag
-from .recovery import FileRecovery, RecoveryReport, recover_bag
+from .recovery import FileRecovery, RecoveryReport, readable_topics, recover_bag
 from .writer import BagWriter
 
 __all__ = ['BagData', 'BagSummary', 'BagWriter', 'BlockEncoder', 'FileRecovery',
            'FileSummary', 'RecoveryReport', 'RunMetadata', 'TOPIC_TYPES', 'check_bag',
-           'describe_bag', 'read_bag', 'read_run_metadata', 'recover_bag']
+           'describe_bag', 'read_bag', 'read_run_metadata', 'readable_topics',
+           'recover_bag']

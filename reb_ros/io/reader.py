@@ -358,6 +358,11 @@ class BagSummary:
         return bool(self.files) and all(f.complete for f in self.files)
 
     @property
+    def truncated_files(self) -> tuple[str, ...]:
+        """Names of the storage files that are missing or not finished (its writer died)."""
+        return tuple(f.name for f in self.files if not f.complete)
+
+    @property
     def duration_s(self) -> float:
         """Span of the bag (s)."""
         return self.duration_ns / 1e9
@@ -403,15 +408,19 @@ class BagSummary:
         Returns
         -------
         dict
-            ``path``, ``complete``, ``start_ns``, ``start_s``, ``duration_s``,
-            ``message_count``, ``topics`` (name -> type, count, rate_hz), ``files``, ``spec``
-            (name, text), ``command_line``, ``fidelity``, ``custom_data``.
+            ``path``, ``complete``, ``truncated`` (a storage file is missing or unfinished:
+            the counts are those of ``metadata.yaml`` and may be stale), ``truncated_files``
+            (their names), ``start_ns``, ``start_s``, ``duration_s``, ``message_count``,
+            ``topics`` (name -> type, count, rate_hz), ``files``, ``spec`` (name, text),
+            ``command_line``, ``fidelity``, ``custom_data``.
         """
         rates = self.rates_hz
         run = self.run_metadata
         return {
             'path': str(self.path),
             'complete': self.complete,
+            'truncated': bool(self.truncated_files),
+            'truncated_files': list(self.truncated_files),
             'start_ns': self.start_ns,
             'start_s': self.start_ns / 1e9,
             'duration_s': self.duration_s,

@@ -30,7 +30,7 @@ from .storage import MAGIC, PathLike, finished, open_mcap, oserror_text
 
 _LOG = logging.getLogger(__name__)
 
-__all__ = ['FileRecovery', 'RecoveryReport', 'recover_bag']
+__all__ = ['FileRecovery', 'RecoveryReport', 'readable_topics', 'recover_bag']
 
 
 @dataclass(frozen=True)
@@ -367,6 +367,59 @@ def _rewrite(mcap_path: Path, scan: _Scan) -> Path:
     return broken
 
 
+def _bag_dir(path: PathLike, action: str) -> Path:
+    """Return the bag directory as a Path; a BagError ('Cannot ACTION the bag ...') if none."""
+    path = Path(path)
+    if not path.is_dir():
+        raise BagError(f'Cannot {action} the bag {str(path)!r}: it is not a directory.')
+    return path
+
+
+def _topic_counts(scan: _Scan, topics: dict[str, list]) -> dict[str, int]:
+    """Return topic -> messages of one scanned file; add them to ``topics`` (type, count)."""
+    counts: dict[str, int] = {}
+    for cid in sorted(scan.channels):
+        channel = scan.channels[cid]
+        schema = scan.schemas.get(channel.schema_id)
+        n = scan.counts.get(cid, 0)
+        counts[channel.topic] = counts.get(channel.topic, 0) + n
+        entry = topics.setdefault(channel.topic, [schema.name if schema else '', 0])
+        entry[1] += n
+    return counts
+
+
+def readable_topics(path: PathLike) -> dict[str, tuple[str, int]]:
+    """
+    Count the messages that :func:`recover_bag` would keep, without changing anything.
+
+    The same files are read the same way (a finished one from its summary, a truncated one
+    record by record up to the first truncated or corrupt record), so for a bag whose writer
+    died these are the counts its complete chunks hold, unlike the stale ones of its
+    ``metadata.yaml``.
+
+    Parameters
+    ----------
+    path : str or path-like
+        The bag directory.
+
+    Returns
+    -------
+    dict
+        Topic -> (message type, readable messages), over all storage files.
+
+    Raises
+    ------
+    BagError
+        When the path is not a directory, holds no MCAP file or one cannot be read.
+    """
+    path = _bag_dir(path, 'count the messages of')
+    topics: dict[str, list] = {}
+    for mcap_path in _bag_files(path):
+        if not _is_empty_start(mcap_path):
+            _topic_counts(_summary_scan(mcap_path) or _scan_mcap(mcap_path), topics)
+    return {t: (msgtype, n) for t, (msgtype, n) in topics.items()}
+
+
 def recover_bag(path: PathLike) -> RecoveryReport:
     """
     Make the bag of a process that died readable again, keeping every complete chunk.
@@ -394,9 +447,7 @@ def recover_bag(path: PathLike) -> RecoveryReport:
     BagError
         When the directory or its MCAP files are missing or unreadable.
     """
-    path = Path(path)
-    if not path.is_dir():
-        raise BagError(f'Cannot recover the bag {str(path)!r}: it is not a directory.')
+    path = _bag_dir(path, 'recover')
     results: list[FileRecovery] = []
     stats: list[tuple[str, int, int, int]] = []
     topics: dict[str, list] = {}
@@ -414,14 +465,7 @@ def recover_bag(path: PathLike) -> RecoveryReport:
             continue
         scan = _summary_scan(mcap_path) or _scan_mcap(mcap_path)
         broken = None if scan.complete else _rewrite(mcap_path, scan)
-        counts: dict[str, int] = {}
-        for cid in sorted(scan.channels):
-            channel = scan.channels[cid]
-            schema = scan.schemas.get(channel.schema_id)
-            n = scan.counts.get(cid, 0)
-            counts[channel.topic] = counts.get(channel.topic, 0) + n
-            entry = topics.setdefault(channel.topic, [schema.name if schema else '', 0])
-            entry[1] += n
+        counts = _topic_counts(scan, topics)
         for record in scan.metadata:
             if record.name in (METADATA_NAME, STREAM_METADATA_NAME):
                 custom.update(record.metadata)
