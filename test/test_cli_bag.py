@@ -154,6 +154,21 @@ def test_recover_makes_a_crashed_bag_readable(bag, tmp_path):
     assert recovered.run_metadata.command_line == META['reb.command_line']
 
 
+def test_info_on_a_bag_with_a_missing_file_counts_the_others_and_exits_1(bag, tmp_path):
+    path, _ = bag
+    crashed = tmp_path / 'rec'
+    shutil.copytree(path, crashed)
+    (crashed / 'rec_2.mcap').unlink()
+    listed = {f['name']: f['message_count'] for f in json.loads(
+        reb('bag', 'info', '--json', str(path)).stdout)['files']}
+    proc = reb('bag', 'info', '--json', str(crashed))
+    assert proc.returncode == 1 and 'rec_2.mcap is missing' in proc.stderr
+    assert proc.stderr.rstrip().endswith(f'Run: reb bag recover {crashed}')
+    info = json.loads(proc.stdout)
+    assert info['truncated'] is True and info['truncated_files'] == ['rec_2.mcap']
+    assert info['message_count'] == listed['rec_0.mcap'] + listed['rec_1.mcap']
+
+
 def test_a_malformed_metadata_value_is_a_one_line_error(bag, tmp_path):
     broken = tmp_path / 'rec'
     shutil.copytree(bag[0], broken)
