@@ -35,7 +35,7 @@ from rclpy.exceptions import InvalidParameterTypeException, InvalidParameterValu
 from rclpy.executors import ExternalShutdownException, MultiThreadedExecutor
 from rclpy.node import Node
 from rclpy.parameter import Parameter
-from rclpy.serialization import deserialize_message
+from rclpy.serialization import deserialize_message, serialize_message
 from rclpy.signals import SignalHandlerOptions
 from rclpy.task import Future
 from rclpy.utilities import remove_ros_args
@@ -62,6 +62,7 @@ MESSAGE_CLASSES = {
     'std_msgs/msg/Float64MultiArray': Float64MultiArray,
 }
 BEHIND_AFTER_S = 0.5
+DIAGNOSTICS_TOPIC = '/diagnostics'
 #: Parameters every rclpy node declares itself (not warned about as unknown overrides).
 ROS_PARAMETERS = ('use_sim_time', 'start_type_description_service')
 RECORD_FLUSH_S = 0.5
@@ -329,7 +330,7 @@ class BearingNode(Node):
         for topic, msgtype in TOPIC_TYPES.items():
             profile = qos.vibration_qos(per_tick) if topic == 'vibration' else qos.RELIABLE
             self._pubs[topic] = self.create_publisher(MESSAGE_CLASSES[msgtype], topic, profile)
-        self._diag_pub = self.create_publisher(DiagnosticArray, '/diagnostics', qos.RELIABLE)
+        self._diag_pub = self.create_publisher(DiagnosticArray, DIAGNOSTICS_TOPIC, qos.RELIABLE)
         self._clock_pub = (self.create_publisher(ClockMsg, '/clock', qos.RELIABLE)
                            if s.clock_mode == 'sim' else None)
         subs = [self.create_subscription(Float64, COMMAND_SPEED, self._on_speed, qos.COMMANDS,
@@ -448,13 +449,17 @@ class BearingNode(Node):
             self._record_failed(str(exc))
 
     def _record_command(self, topic: str, data: bytes) -> None:
+        self._record_raw(self._command_topics[topic], COMMAND_TYPES[topic], data)
+
+    def _record_raw(self, topic: str, msgtype: str, data: bytes) -> None:
+        """Record one serialised message at the present simulation time (commands, health)."""
         with self._lock:
             writer = self._writer
             if writer is None:
                 return
             stamp = self._t0_ns + int(round(self._sim_time * _NS))
             try:
-                writer.write_raw(self._command_topics[topic], COMMAND_TYPES[topic], stamp, data)
+                writer.write_raw(topic, msgtype, stamp, data)
                 self._record_messages += 1
             except BagError as exc:
                 self._record_failed(str(exc))
@@ -559,7 +564,11 @@ class BearingNode(Node):
         if self._closed:
             return
         status = self.diagnostic_status()
-        self._diag_pub.publish(diag.to_array(status, self.get_clock().now().to_msg()))
+        array = diag.to_array(status, self.get_clock().now().to_msg())
+        self._diag_pub.publish(array)
+        # Recorded too: the bag holds everything the node publishes, its health included.
+        self._record_raw(DIAGNOSTICS_TOPIC, 'diagnostic_msgs/msg/DiagnosticArray',
+                         serialize_message(array))
         self._rejected_recently = 0
 
     def status_line(self) -> str:

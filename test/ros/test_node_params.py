@@ -437,3 +437,15 @@ def test_diagnostics_name_the_rig(ros_env):
         assert status.hardware_id == 'ER16K /rig1/bearing'
     finally:
         close_node(n, context)
+
+
+def test_diagnostics_are_recorded(ros_env, tmp_path):
+    from reb_ros.io import read_bag
+
+    bag = tmp_path / 'bag'
+    proc = _run_main(ros_env, '--ros-args', '-p', 'fidelity:=reduced', '-p', 'record:=true',
+                     '-p', f'record_dir:={bag}', '-p', 'duration_s:=2.5')
+    assert proc.returncode == 0, proc.stderr
+    data = read_bag(bag)
+    msgtype, count = data.topics['/diagnostics'][:2]
+    assert msgtype == 'diagnostic_msgs/msg/DiagnosticArray' and count >= 2
