@@ -186,3 +186,22 @@ def test_a_load_command_ramps_instead_of_stepping(spec):
             assert sim.load()[1] == pytest.approx(-3200.0)        # the ramp ended: 0.16 s
     # Measured on the healthy ER16K (reduced): 2345 m/s^2 after the step, 1.05 on the ramp.
     assert peaks['ramp'] < 0.01 * peaks['step'], peaks
+
+
+def test_the_model_speed_per_cpu_second_is_reported(spec):
+    """One thread's CPU time never exceeds the wall time: sim/CPU s >= sim/wall s."""
+    import time
+
+    runner = RealtimeRunner(Simulator(spec, RunConfig(fidelity='reduced')), block=256,
+                            mode='asfast', max_buffer_s=0.2)
+    runner.start()
+    try:
+        deadline = time.monotonic() + 30.0
+        while runner.stats().blocks < 8 and time.monotonic() < deadline:
+            runner.take_due()
+            time.sleep(0.01)
+        stats = runner.stats()
+    finally:
+        runner.stop()
+    assert stats.blocks >= 8
+    assert stats.rtf > 0.0 and stats.cpu_rtf >= 0.99 * stats.rtf, stats

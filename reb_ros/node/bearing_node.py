@@ -140,6 +140,7 @@ class BearingNode(Node):
         self._behind_since: Optional[float] = None
         self._behind_until = 0.0
         self._late_seen = 0
+        self._late_history: deque[tuple[float, int]] = deque()   # (monotonic s, late total)
 
         self._declare_parameters()
         self.settings = P.Settings.from_values(self._values)
@@ -484,10 +485,8 @@ class BearingNode(Node):
             self.get_logger().error(f'The simulator stopped: {self._sim_error}')
         self._update_behind(stats)
         if self._behind:
-            self.get_logger().warn(
-                f'Fidelity {self.fidelity} cannot keep real time (real-time factor '
-                f'{stats.rtf:.2f}, lead {stats.lead_s * 1e3:.0f} ms, {stats.late_samples} late '
-                'samples).', throttle_duration_sec=10.0)
+            self.get_logger().warn(f'Behind real time: {diag.behind_cause(self.health())}.',
+                                   throttle_duration_sec=10.0)
         if self._n_stop and not self.finished.done():
             if self._published >= self._n_stop:
                 self.get_logger().info(f'duration_s={self.settings.duration_s:g} s reached.')
@@ -505,6 +504,9 @@ class BearingNode(Node):
             return
         late = int(stats.late_samples) > self._late_seen
         self._late_seen = int(stats.late_samples)
+        self._late_history.append((now, self._late_seen))
+        while self._late_history and self._late_history[0][0] < now - diag.LATE_WINDOW_S:
+            self._late_history.popleft()
         if stats.behind or late:
             if self._behind_since is None:
                 self._behind_since = now
@@ -536,12 +538,17 @@ class BearingNode(Node):
                 if self._writer is not None:
                     self._record_encoded(encoded)
 
+    def _late_recent(self, total: int) -> int:
+        """Late samples within the last LATE_WINDOW_S (the oldest total kept is its start)."""
+        return total - self._late_history[0][1] if self._late_history else 0
+
     def health(self) -> diag.Health:
         """Return the present state as a :class:`~reb_ros.node.diagnostics.Health`."""
         st = self._last_stats or self.runner.stats()
         return diag.Health(
-            sim_time=self._sim_time, rtf=float(st.rtf), lead_s=float(st.lead_s),
-            behind=self._behind, late_samples=int(st.late_samples), fidelity=self.fidelity,
+            sim_time=self._sim_time, rtf=float(st.rtf), cpu_rtf=float(st.cpu_rtf),
+            lead_s=float(st.lead_s), behind=self._behind, late_samples=int(st.late_samples),
+            late_recent=self._late_recent(int(st.late_samples)), fidelity=self.fidelity,
             clock_mode=self.settings.clock_mode, accepted_commands=self._accepted,
             rejected_commands=self._rejected, rejected_recently=self._rejected_recently,
             last_rejection=self._last_rejection, published=self._published,

@@ -29,12 +29,17 @@ class Health:
         Simulated time of the last published sample (s).
     rtf : float
         Real-time factor over the last second (simulated s per wall s).
+    cpu_rtf : float
+        Simulated s per CPU second of the simulator thread over the same blocks: what the
+        model can do with a core of its own.
     lead_s : float
         How far the simulator is ahead of publication (s).
     behind : bool
         The simulator could not keep up with the wall clock in the last period.
     late_samples : int
         Samples published after their due time, since the start.
+    late_recent : int
+        Of those, the ones in the last :data:`LATE_WINDOW_S` seconds.
     fidelity : str
         Model fidelity in use.
     clock_mode : str
@@ -63,9 +68,11 @@ class Health:
 
     sim_time: float = 0.0
     rtf: float = 0.0
+    cpu_rtf: float = 0.0
     lead_s: float = 0.0
     behind: bool = False
     late_samples: int = 0
+    late_recent: int = 0
     fidelity: str = ''
     clock_mode: str = 'realtime'
     accepted_commands: int = 0
@@ -79,6 +86,29 @@ class Health:
     record_dropped: int = 0
     record_error: str = ''
     error: str = ''
+
+
+#: Window (s) of the recent late-sample count that the warnings and diagnostics report.
+LATE_WINDOW_S = 10.0
+
+
+def behind_cause(h: Health) -> str:
+    """
+    Say why the node is behind real time, with the recent figures.
+
+    The simulator thread's CPU time tells the two causes apart: a model that runs faster than
+    real time per CPU second (``cpu_rtf`` > 1) but fell behind the wall clock waited for a
+    core (CPU contention: other processes, or the publisher and recorder on the same core);
+    one slower than real time per CPU second cannot keep up on this machine at all.
+    """
+    figures = (f'lead {h.lead_s * 1e3:.0f} ms, {h.late_recent} late samples in the last '
+               f'{LATE_WINDOW_S:g} s')
+    if h.cpu_rtf > 1.0:
+        return (f'fidelity {h.fidelity} runs at {h.cpu_rtf:.2f}x real time per CPU second '
+                f'but got {h.rtf:.2f}x of the wall clock: the simulator thread waited for a '
+                f'core (CPU contention); {figures}')
+    return (f'fidelity {h.fidelity} runs at {h.cpu_rtf:.2f}x real time per CPU second: the '
+            f'model cannot keep real time on this machine; {figures}')
 
 
 def assess(h: Health) -> tuple[int, str]:
@@ -104,8 +134,7 @@ def assess(h: Health) -> tuple[int, str]:
         return ERROR, f'simulator failed: {h.error}'
     problems = []
     if h.behind and h.clock_mode == 'realtime':
-        problems.append(f'behind real time (real-time factor {h.rtf:.2f}, fidelity '
-                        f'{h.fidelity})')
+        problems.append(f'behind real time: {behind_cause(h)}')
     if h.rejected_recently:
         problems.append(f'{h.rejected_recently} command(s) rejected: {h.last_rejection}')
     if h.record_error:
@@ -130,6 +159,8 @@ def values(h: Health) -> list[tuple[str, str]]:
         ('buffer lead (s)', f'{h.lead_s:.4f}'),
         ('behind real time', str(h.behind).lower()),
         ('late samples', str(h.late_samples)),
+        (f'late samples (last {LATE_WINDOW_S:g} s)', str(h.late_recent)),
+        ('model real-time factor (per CPU s)', f'{h.cpu_rtf:.3f}'),
         ('sim time (s)', f'{h.sim_time:.4f}'),
         ('fidelity', h.fidelity),
         ('clock mode', h.clock_mode),

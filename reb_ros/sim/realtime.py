@@ -32,6 +32,9 @@ class RunnerStats:
     sim_time: float          # simulation time produced so far
     elapsed: float           # wall time since start (realtime) or simulation time handed out
     rtf: float               # simulated seconds per wall second over the last ~1 s
+    # Simulated seconds per CPU second of the simulator thread over the same blocks: what the
+    # model can do on a core of its own. Above rtf while behind: the thread waited for a core.
+    cpu_rtf: float
     lead_s: float            # produced minus due simulation time (negative: late)
     behind: bool             # the producer cannot keep up with the clock
     late_samples: int        # samples handed out after their due time + lead
@@ -99,7 +102,8 @@ class RealtimeRunner:
         self._error: Optional[RebError] = None
         self._late = 0
         self._blocks = 0
-        self._history: deque[tuple[float, float]] = deque(maxlen=64)
+        # (wall clock, simulation time produced, CPU time of the simulator thread) per block.
+        self._history: deque[tuple[float, float, float]] = deque(maxlen=64)
 
     # ---------------------------------------------------------------- control
     def start(self) -> None:
@@ -107,7 +111,7 @@ class RealtimeRunner:
         if self._thread is not None:
             raise ModelError('The runner is already started.')
         self._start_wall = self.clock()
-        self._history.append((self._start_wall, self._produced_t))
+        self._history.append((self._start_wall, self._produced_t, 0.0))
         self._thread = threading.Thread(target=self._work, name='reb-sim', daemon=True)
         self._thread.start()
 
@@ -183,18 +187,20 @@ class RealtimeRunner:
             hist = list(self._history)
             produced = self._produced_t
         now = self.clock()
-        rtf = 0.0
+        rtf = cpu_rtf = 0.0
         if len(hist) >= 2:
-            (w0, s0), (w1, s1) = hist[0], hist[-1]
+            (w0, s0, c0), (w1, s1, c1) = hist[0], hist[-1]
             # Include the time since the last block only when the producer has stalled (a
             # block is normally produced every few tens of ms), so a steady run reads 1.0.
             span = (w1 - w0) if now - w1 < 0.25 else now - w0
             rtf = (s1 - s0) / span if span > 0 else 0.0
+            cpu_rtf = (s1 - s0) / (c1 - c0) if c1 > c0 else math.inf
         elapsed = (now - self._start_wall) if self.mode == 'realtime' else self._handed_t
         lead = produced - self.due_time() if self.mode == 'realtime' else produced - \
             self._handed_t
         behind = self.mode == 'realtime' and self._thread is not None and lead < 0.0
-        return RunnerStats(sim_time=produced, elapsed=elapsed, rtf=rtf, lead_s=lead,
+        return RunnerStats(sim_time=produced, elapsed=elapsed, rtf=rtf, cpu_rtf=cpu_rtf,
+                           lead_s=lead,
                            behind=behind, late_samples=self._late, error=self._error,
                            fidelity=self.sim.fidelity, blocks=self._blocks)
 
@@ -211,6 +217,7 @@ class RealtimeRunner:
 
     def _work(self) -> None:
         dt = self.sim.sample_dt
+        cpu0 = time.thread_time()              # this thread's CPU clock, from its start
         while True:
             with self._cond:
                 while not self._stop:
@@ -238,7 +245,8 @@ class RealtimeRunner:
                 self._buffered += blk.n
                 self._produced_t = blk.t0 + blk.n * dt
                 self._blocks += 1
-                self._history.append((self.clock(), self._produced_t))
+                self._history.append((self.clock(), self._produced_t,
+                                      time.thread_time() - cpu0))
                 # Keep about one second of history for the real-time factor.
                 while len(self._history) > 2 and self._history[-1][0] - self._history[1][0] > 1.0:
                     self._history.popleft()

@@ -449,3 +449,17 @@ def test_diagnostics_are_recorded(ros_env, tmp_path):
     data = read_bag(bag)
     msgtype, count = data.topics['/diagnostics'][:2]
     assert msgtype == 'diagnostic_msgs/msg/DiagnosticArray' and count >= 2
+
+
+def test_behind_real_time_names_the_cause_and_the_recent_late_samples():
+    contention = diag.Health(behind=True, rtf=0.8, cpu_rtf=4.2, lead_s=-0.02, late_samples=41571,
+                             late_recent=512, fidelity='reduced')
+    level, message = diag.assess(contention)
+    assert level == diag.WARN
+    assert 'CPU contention' in message and '4.20x real time per CPU second' in message
+    assert '512 late samples in the last 10 s' in message and '41571' not in message
+    slow = diag.Health(behind=True, rtf=0.4, cpu_rtf=0.45, fidelity='full', late_recent=3)
+    message = diag.assess(slow)[1]
+    assert 'cannot keep real time on this machine' in message and 'contention' not in message
+    keys = {kv.key: kv.value for kv in diag.to_status(contention, 'n', 'h').values}
+    assert keys['late samples (last 10 s)'] == '512' and keys['late samples'] == '41571'
