@@ -40,6 +40,13 @@ def _positive_int(text: str) -> int:
     return value
 
 
+def _add_ros_args(parser: argparse.ArgumentParser) -> None:
+    # Last, and taking everything after it: a ROS `-r` remapping there is not pub's --rate.
+    parser.add_argument('--ros-args', dest='ros_args', nargs=argparse.REMAINDER, default=[],
+                        help="ROS arguments for the tool's node (everything after it), "
+                             'e.g. --ros-args -r __ns:=/line1')
+
+
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     """Add the commands of ``reb topic`` and their arguments."""
     sub = add_commands(parser, 'topic_command')
@@ -52,6 +59,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                    help='discovery time (s, default 3: a participant that started earlier '
                         're-announces itself every 3 s and may be found only then; extended '
                         'up to 3x while topics keep appearing)')
+    _add_ros_args(p)
 
     p = sub.add_parser('echo', help='print the messages of a topic')
     p.add_argument('topic', metavar='TOPIC', help='topic name (absolute or relative)')
@@ -64,6 +72,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                    help='print only this field, e.g. linear_acceleration.y or data[0]')
     p.add_argument('--timeout', type=_positive_float, default=None, metavar='S',
                    help='stop after S seconds (an error if --once/--count was not met)')
+    _add_ros_args(p)
 
     p = sub.add_parser('hz', help='print the publishing rate of a topic')
     p.add_argument('topic', metavar='TOPIC', help='topic name (absolute or relative)')
@@ -73,6 +82,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                    help='measure S seconds after the first message, then exit')
     p.add_argument('--timeout', type=_positive_float, default=None, metavar='S',
                    help='error if no message arrives within S seconds')
+    _add_ros_args(p)
 
     p = sub.add_parser('pub', help='publish a message at a rate')
     p.add_argument('topic', metavar='TOPIC', help='topic name (absolute or relative)')
@@ -89,6 +99,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     p.add_argument('--best-effort', action='store_true',
                    help='publish best effort (default reliable, depth 10)')
     p.add_argument('-q', '--quiet', action='store_true', help='do not print each message')
+    _add_ros_args(p)
 
 
 def run(args: argparse.Namespace) -> int:
@@ -99,15 +110,17 @@ def run(args: argparse.Namespace) -> int:
     command = args.topic_command
     if command == 'list':
         for name, types in tools.list_topics(spin_time=args.spin_time,
-                                             include_hidden=args.include_hidden):
+                                             include_hidden=args.include_hidden,
+                                             ros_args=args.ros_args):
             print(f'{name} [{", ".join(types)}]' if args.show_types else name, flush=True)
     elif command == 'echo':
         tools.echo(args.topic, msg_type=args.msg_type, once=args.once, count=args.count,
-                   field=args.field, timeout=args.timeout)
+                   field=args.field, timeout=args.timeout, ros_args=args.ros_args)
     elif command == 'hz':
-        tools.hz(args.topic, window=args.window, duration=args.duration, timeout=args.timeout)
+        tools.hz(args.topic, window=args.window, duration=args.duration, timeout=args.timeout,
+                 ros_args=args.ros_args)
     else:
         tools.pub(args.topic, args.msg_type, args.values, rate=args.rate,
                   times=1 if args.once else args.times, wait=args.wait,
-                  best_effort=args.best_effort, quiet=args.quiet)
+                  best_effort=args.best_effort, quiet=args.quiet, ros_args=args.ros_args)
     return 0

@@ -213,3 +213,17 @@ def test_errors_are_one_line_and_exit_1(reb):
     result = reb('topic', 'echo', '/x', '--type', 'std_msgs/msg/Float64', '--field', 'dat')
     assert result.returncode == 1
     assert "has no field 'dat'" in result.stderr
+
+
+def test_trailing_ros_args_reach_the_node_and_keep_rate(spawn, listener, reb):
+    # `-r` before --ros-args is pub's rate; after it, a ROS remapping (here the namespace).
+    spawn('topic', 'pub', 'ns_chatter', 'std_msgs/msg/Float64', '{data: 4.5}', '-r', '20',
+          '-q', '--ros-args', '-r', '__ns:=/line1')
+    listener.wait_for_publishers('/line1/ns_chatter')
+    result = reb('topic', 'echo', 'ns_chatter', '--once', '--field', 'data', '--timeout', '30',
+                 '--ros-args', '-r', '__ns:=/line1')
+    assert result.returncode == 0, result.stderr
+    assert result.stdout == '4.5\n'
+    listing = reb('topic', 'list', '--spin-time', '1', '--ros-args', '-r', '__ns:=/line1')
+    assert listing.returncode == 0, listing.stderr
+    assert '/line1/ns_chatter' in listing.stdout.splitlines()
