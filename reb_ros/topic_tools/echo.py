@@ -13,8 +13,8 @@ from rclpy.experimental import EventsExecutor
 from reb_ros.errors import TopicError
 from reb_ros.topic_tools.fields import check_field, get_field, split_path
 from reb_ros.topic_tools.formatting import format_message, format_value
-from reb_ros.topic_tools.graph import resolve, subscriber_qos, wait_for_type
-from reb_ros.topic_tools.message_types import message_class
+from reb_ros.topic_tools.graph import TypeGuard, resolve, subscriber_qos, wait_for_type
+from reb_ros.topic_tools.message_types import message_class, type_name
 from reb_ros.topic_tools.session import CtrlC, deadline, spin_until, tool_node
 from reb_ros.topic_tools.values import message_to_dict
 
@@ -37,6 +37,7 @@ def echo(topic: str, *, msg_type: str | None = None, once: bool = False, count: 
         Topic name (relative names resolve in the tool node's namespace, ``/``).
     msg_type : str, optional
         Type to subscribe with; default: the type its publishers advertise (waits for one).
+        Given, it is an error as soon as the graph shows the topic only with other types.
     once, count : bool, int, optional
         Stop after 1 or ``count`` messages.
     field : str, optional
@@ -57,7 +58,7 @@ def echo(topic: str, *, msg_type: str | None = None, once: bool = False, count: 
     Raises
     ------
     TopicError
-        Unknown type, bad field, or the timeout expired first.
+        Unknown or mismatched type, bad field, or the timeout expired first.
 
     """
     wanted = 1 if once else count
@@ -69,6 +70,7 @@ def echo(topic: str, *, msg_type: str | None = None, once: bool = False, count: 
     with CtrlC(wanted is None) as ctrl_c, tool_node('echo', ros_args) as node:
         name = resolve(node, topic)
         klass = message_class(msg_type if msg_type else wait_for_type(node, name, until, err))
+        guard = TypeGuard(node, name, type_name(klass)) if msg_type else None
         if field is not None:
             check_field(klass, field)
         received = 0
@@ -84,11 +86,17 @@ def echo(topic: str, *, msg_type: str | None = None, once: bool = False, count: 
                 out.write(format_value(get_field(msg, field)) + '\n')
             out.flush()
 
+        def tick() -> None:
+            # A message proves the type; until then another advertised type is an error.
+            if guard is not None and received == 0:
+                guard.check()
+
+        tick()
         node.create_subscription(klass, name, callback, subscriber_qos(node, name))
         executor = EventsExecutor(context=node.context)
         executor.add_node(node)
         try:
-            spin_until(executor, lambda: wanted is not None and received >= wanted, until)
+            spin_until(executor, lambda: wanted is not None and received >= wanted, until, tick)
         finally:
             executor.shutdown()
     if ctrl_c.hit:

@@ -6,6 +6,7 @@ Discovery is awaited by polling the graph every :data:`POLL` seconds, never by a
 
 from __future__ import annotations
 
+from dataclasses import dataclass, field
 import time
 from typing import TextIO
 
@@ -14,12 +15,18 @@ from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPo
 
 from reb_ros.errors import TopicError
 
-__all__ = ['POLL', 'DEPTH', 'resolve', 'topic_types', 'wait_for_type', 'subscriber_qos']
+__all__ = ['POLL', 'DEPTH', 'TYPE_CHECK_PERIOD', 'TYPE_CHECK_WINDOW', 'resolve', 'topic_types',
+           'wait_for_type', 'subscriber_qos', 'advertised_types', 'TypeGuard']
 
 #: Poll period of the graph while waiting for discovery (s).
 POLL = 0.02
 #: Queue depth of the tools' subscriptions: deep enough for a 10 kHz burst.
 DEPTH = 1000
+#: Shortest interval between two checks of a topic's advertised types by a :class:`TypeGuard`.
+TYPE_CHECK_PERIOD = 0.1
+#: How long a :class:`TypeGuard` checks (s): the endpoints that exist when a tool starts are
+#: discovered by then (a participant re-announces itself every 3 s).
+TYPE_CHECK_WINDOW = 3.0
 
 
 def resolve(node: Node, topic: str) -> str:
@@ -140,3 +147,60 @@ def subscriber_qos(node: Node, topic: str, depth: int = DEPTH) -> QoSProfile:
             durability = DurabilityPolicy.TRANSIENT_LOCAL
     return QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=depth, reliability=reliability,
                       durability=durability)
+
+
+def advertised_types(node: Node, topic: str) -> set[str]:
+    """Return the types of the publishers and subscriptions of ``topic`` not of ``node``."""
+    own = (node.get_name(), node.get_namespace())
+    infos = [*node.get_publishers_info_by_topic(topic),
+             *node.get_subscriptions_info_by_topic(topic)]
+    return {info.topic_type for info in infos if (info.node_name, info.node_namespace) != own}
+
+
+@dataclass
+class TypeGuard:
+    """
+    Fail as soon as the graph shows that ``topic`` is already used only with other types.
+
+    A tool given a type of its own (``echo --type``, ``pub``) never matches endpoints of
+    another type: it would wait in silence. Until its own endpoint has matched, the tool
+    calls :meth:`check` while it waits; only endpoints found in the first
+    :data:`TYPE_CHECK_WINDOW` seconds count (a tool started later with another type does not
+    stop a running one), and a topic nobody uses yet passes.
+
+    Parameters
+    ----------
+    node : Node
+        The tool's node (its own endpoints are left out).
+    topic : str
+        Fully resolved topic name.
+    msg_type : str
+        The ``pkg/msg/Type`` the tool was given.
+
+    """
+
+    node: Node
+    topic: str
+    msg_type: str
+    next_check: float = 0.0
+    until: float = field(default_factory=lambda: time.monotonic() + TYPE_CHECK_WINDOW)
+
+    def check(self) -> None:
+        """
+        Look at the graph (at most every :data:`TYPE_CHECK_PERIOD` s, within the window).
+
+        Raises
+        ------
+        TopicError
+            The topic's other endpoints all have other types.
+
+        """
+        now = time.monotonic()
+        if now < self.next_check or now > self.until:
+            return
+        self.next_check = now + TYPE_CHECK_PERIOD
+        types = advertised_types(self.node, self.topic)
+        if types and self.msg_type not in types:
+            msg = (f'Topic {self.topic!r} is advertised as {", ".join(sorted(types))}, not as '
+                   f'the given type {self.msg_type}.')
+            raise TopicError(msg)

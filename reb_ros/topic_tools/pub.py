@@ -14,7 +14,7 @@ from rclpy.duration import Duration
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 
 from reb_ros.errors import TopicError
-from reb_ros.topic_tools.graph import POLL, resolve
+from reb_ros.topic_tools.graph import POLL, TYPE_CHECK_PERIOD, TypeGuard, resolve
 from reb_ros.topic_tools.message_types import message_class, type_name
 from reb_ros.topic_tools.session import CtrlC, tool_node
 from reb_ros.topic_tools.values import parse_values, set_message_fields
@@ -76,7 +76,8 @@ def pub(topic: str, msg_type: str, values: str | Mapping[str, Any] | None = None
     Raises
     ------
     TopicError
-        Bad type, value or rate.
+        Bad type, value or rate, or the graph shows the topic only with other types
+        (checked until a subscription matches).
 
     """
     if not (math.isfinite(rate) and rate > 0.0):
@@ -93,14 +94,26 @@ def pub(topic: str, msg_type: str, values: str | Mapping[str, Any] | None = None
     with CtrlC(times is None), tool_node('pub', ros_args) as node:
         name = resolve(node, topic)
         publisher = node.create_publisher(klass, name, qos)
+        guard = TypeGuard(node, name, type_name(klass))
+        matched = False
+
+        def check() -> None:
+            # A matched subscription proves the type; until then another one is an error.
+            nonlocal matched
+            if not matched:
+                guard.check()
+                matched = publisher.get_subscription_count() > 0
+
         if times is not None:
             until = time.monotonic() + wait
-            while publisher.get_subscription_count() < 1:
+            check()
+            while not matched:
                 if time.monotonic() >= until:
                     print(f'warning: no subscription of {name} matched within {wait:g} s;'
                           ' publishing anyway', file=err, flush=True)
                     break
                 time.sleep(POLL)
+                check()
         if not quiet:
             print(f'publisher: beginning loop on {name} [{type_name(klass)}]', file=out,
                   flush=True)
@@ -108,10 +121,13 @@ def pub(topic: str, msg_type: str, values: str | Mapping[str, Any] | None = None
         start = time.monotonic()
         k = 0
         while times is None or sent < times:
+            check()
             delay = start + k * period - time.monotonic()
-            if delay > 0.0:
-                time.sleep(delay)
-            elif delay < -period:
+            while delay > 0.0:
+                time.sleep(delay if matched else min(delay, TYPE_CHECK_PERIOD))
+                check()
+                delay = start + k * period - time.monotonic()
+            if delay < -period:
                 # Late by more than a period (a stall): restart the schedule, no burst.
                 start, k = time.monotonic(), 0
             if now_paths:

@@ -227,3 +227,27 @@ def test_trailing_ros_args_reach_the_node_and_keep_rate(spawn, listener, reb):
     listing = reb('topic', 'list', '--spin-time', '1', '--ros-args', '-r', '__ns:=/line1')
     assert listing.returncode == 0, listing.stderr
     assert '/line1/ns_chatter' in listing.stdout.splitlines()
+
+
+def test_a_type_the_graph_does_not_advertise_fails_at_once(listener, reb):
+    # The node's cmd/load is a WrenchStamped subscription; its cage_speed a Float64 publisher.
+    listener.subscribe('/load_test', WrenchStamped)
+    listener.publisher('/speed_test', Float64)
+    listener.wait_for_publishers('/speed_test')
+    expected = {
+        'pub': ("Topic '/load_test' is advertised as geometry_msgs/msg/WrenchStamped, not as "
+                'the given type std_msgs/msg/Float64.'),
+        'echo': ("Topic '/speed_test' is advertised as std_msgs/msg/Float64, not as the given "
+                 'type geometry_msgs/msg/WrenchStamped.'),
+    }
+    # Both would wait (pub 30 s for a subscriber, echo 30 s for a message) without the check.
+    results = {
+        'pub': reb('topic', 'pub', '/load_test', 'std_msgs/msg/Float64', '{data: 1.0}',
+                   '--once', '--wait', '30'),
+        'echo': reb('topic', 'echo', '/speed_test', '--type', 'geometry_msgs/msg/WrenchStamped',
+                    '--once', '--timeout', '30'),
+    }
+    for tool, result in results.items():
+        assert result.returncode == 1, (tool, result.stdout, result.stderr)
+        assert result.stderr.strip().splitlines() == [f'reb: error: {expected[tool]}'], tool
+        assert result.stdout == '', tool
