@@ -279,8 +279,17 @@ class _FullStepper(Stepper):
     def _allocate(self, y: np.ndarray) -> None:
         model = self.model
         check_coupling_step(model, self.h, self.integrator, self.omega_h_limit)
-        self.arrays: ModelArrays = model.arrays()
-        self.work: Scratch = scratch(model.mass.size, self.vimp, self.diag)
+        self.arrays: ModelArrays = model.arrays(self._par())
+        self.work: Scratch = scratch(model.mass.size, self.vimp, self.diag,
+                                     self._traction_table())
+
+    def _par(self) -> np.ndarray | None:
+        """The parameter vector the kernels read (None: the model's own)."""
+        return None
+
+    def _traction_table(self) -> np.ndarray | None:
+        """The deferred-traction table of the right-hand side (None: not used)."""
+        return None
 
 
 class Rk4Stepper(_FullStepper):
@@ -315,16 +324,19 @@ class ImexStepper(_FullStepper):
     rhs_per_step = 1
     omega_h_limit = LEAPFROG_OMEGA_H
 
-    def _allocate(self, y: np.ndarray) -> None:
-        super()._allocate(y)
-        model = self.model
-        par = model.par.copy()
+    def _par(self) -> np.ndarray:
+        # The ball-race traction goes to the traction table for the implicit solve.
+        par = self.model.par.copy()
         par[L.P_DEFER] = 1.0
         par[L.P_VSLIPI] = self.spec.lubricant.imex_slip_velocity_floor
-        self.arrays = model.arrays(par)
-        self.work = scratch(model.mass.size, self.vimp, self.diag,
-                            np.zeros((model.z, model.n_race, L.N_TC)))
-        self.imex = imex_work(y.size, model.z, model.n_race)
+        return par
+
+    def _traction_table(self) -> np.ndarray:
+        return np.zeros((self.model.z, self.model.n_race, L.N_TC))
+
+    def _allocate(self, y: np.ndarray) -> None:
+        super()._allocate(y)
+        self.imex = imex_work(y.size, self.model.z, self.model.n_race)
 
     def _new_counters(self) -> ImexCounters:
         return ImexCounters()
