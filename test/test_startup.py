@@ -48,3 +48,25 @@ def test_the_node_module_leaves_them_out_too():
     out = subprocess.run([sys.executable, '-c', code], capture_output=True, text=True,
                          env=os.environ, check=True)
     assert json.loads(out.stdout) == []
+
+
+def test_a_verb_imports_only_its_own_module():
+    # `reb node` paid 1.1 s for the other verbs' imports (analysis, scipy.stats) when the
+    # parser imported every verb to list it.
+    code = ('import json, sys; from reb_ros.cli import main, VERBS\n'
+            'try:\n    main(["node", "--help"])\nexcept SystemExit:\n    pass\n'
+            'print(json.dumps([v for v in VERBS if "reb_ros.cli." + v in sys.modules] + '
+            '[m for m in ("scipy", "numba", "reb_ros.analysis") if m in sys.modules]))')
+    out = subprocess.run([sys.executable, '-c', code], capture_output=True, text=True,
+                         env=os.environ, check=True)
+    assert json.loads(out.stdout.splitlines()[-1]) == ['node']
+
+
+def test_the_verb_list_comes_from_the_sources():
+    from reb_ros.cli import VERBS, build_parser
+
+    listed = build_parser(['--help']).format_help()
+    loaded = build_parser().format_help()
+    assert listed == loaded
+    for verb in VERBS:
+        assert verb in listed

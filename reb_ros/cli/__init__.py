@@ -12,10 +12,13 @@ success); a failure is raised as a :class:`~reb_ros.errors.RebError` and printed
 from __future__ import annotations
 
 import argparse
+import ast
 import importlib
+import importlib.util
 import os
 import sys
 from types import ModuleType
+from typing import Sequence
 
 from reb_ros import __version__
 from reb_ros.errors import RebError
@@ -63,16 +66,49 @@ def _verb_module(verb: str) -> ModuleType | None:
         raise
 
 
-def _summary(module: ModuleType) -> str:
-    for line in (module.__doc__ or '').splitlines():
+def _first_line(doc: str | None) -> str:
+    for line in (doc or '').splitlines():
         if line.strip():
             return line.strip()
     return ''
 
 
-def build_parser() -> argparse.ArgumentParser:
+def _source_summary(verb: str) -> str | None:
+    """
+    Return a verb's help line from its module's source, without importing it.
+
+    None when the module is absent. The verbs import numpy, scipy, numba or rclpy; reading the
+    docstring instead keeps ``reb node`` from paying for the other verbs' imports (about 1.1 s
+    of its start-up, docs/performance.md).
+    """
+    spec = importlib.util.find_spec(f'{__name__}.{verb}')
+    if spec is None:
+        return None
+    if spec.origin is None or not spec.origin.endswith('.py'):
+        module = _verb_module(verb)
+        return None if module is None else _first_line(module.__doc__)
+    with open(spec.origin, encoding='utf-8') as f:
+        return _first_line(ast.get_docstring(ast.parse(f.read())))
+
+
+def _chosen_verb(argv: Sequence[str]) -> str | None:
+    """Return the verb that argv names (its first argument that is not an option), if any."""
+    for token in argv:
+        if not token.startswith('-'):
+            return token if token in VERBS else None
+    return None
+
+
+def build_parser(argv: Sequence[str] | None = None) -> argparse.ArgumentParser:
     """
     Build the argument parser with every verb whose module exists.
+
+    Parameters
+    ----------
+    argv : sequence of str, optional
+        The arguments the parser will be given. With them, only the verb they name is
+        imported and given its arguments; the others are listed with their help line, read
+        from their source. Without them, every verb is imported.
 
     Returns
     -------
@@ -85,11 +121,17 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument('--version', action='version', version=f'reb {__version__}')
     verbs = parser.add_subparsers(title='verbs', dest='verb', metavar='VERB')
     verbs.required = True
+    chosen = None if argv is None else _chosen_verb(argv)
     for verb in VERBS:
+        if argv is not None and verb != chosen:
+            summary = _source_summary(verb)
+            if summary is not None:
+                verbs.add_parser(verb, help=summary)
+            continue
         module = _verb_module(verb)
         if module is None:
             continue
-        summary = _summary(module)
+        summary = _first_line(module.__doc__)
         sub = verbs.add_parser(verb, help=summary, description=module.__doc__,
                                formatter_class=argparse.RawDescriptionHelpFormatter)
         module.add_arguments(sub)
@@ -113,8 +155,10 @@ def main(argv: list[str] | None = None) -> int:
         2 a usage error, 130 interrupted, 141 stdout closed by its reader (as SIGPIPE).
 
     """
+    if argv is None:
+        argv = sys.argv[1:]
     try:
-        parser = build_parser()
+        parser = build_parser(argv)
         try:
             args = parser.parse_args(argv)
         except SystemExit as exc:
