@@ -27,7 +27,7 @@ class FakeMeasure:
         self.errors = errors or {}
         self.calls = []
 
-    def __call__(self, spec, config, fidelity, *, block):
+    def __call__(self, spec, config, fidelity, *, block, decided=None):
         self.calls.append((fidelity, block))
         cpu = 1.0 / self.speeds[fidelity]
         return LevelRate(fidelity, METHODS[fidelity], sim_s=1.0, wall_s=cpu / self.share,
@@ -87,7 +87,7 @@ def test_on_one_core_the_publishing_cpu_raises_the_requirement(er16k):
 
 def test_a_level_near_its_requirement_is_measured_twice_and_pooled(er16k):
     class TwoReadings(FakeMeasure):
-        def __call__(self, spec, config, fidelity, *, block):
+        def __call__(self, spec, config, fidelity, *, block, decided=None):
             m = super().__call__(spec, config, fidelity, block=block)
             if fidelity == 'full' and len(self.calls) == 2:      # the second reading: slower
                 return LevelRate('full', 'imex', sim_s=1.0, wall_s=1.0 / 1.1, cpu_s=1.0 / 1.1)
@@ -190,3 +190,27 @@ def test_the_publishing_cpu_is_measured_on_the_node_encoder(record, tmp_path, mo
     assert 0.0 < cpu < 5.0
     assert encoder.next_k == round(PROBE_S * 10240)          # every sample was encoded
     assert list(tmp_path.iterdir()) == []                    # the temporary bag is removed
+
+
+def test_a_level_far_from_its_requirement_is_measured_for_less(er16k):
+    """Two timed calls decide a level far from the line; one near it is measured in full."""
+    from reb_ros.sim import fidelity as F
+
+    clear = measure_level(er16k, RunConfig(), 'reduced', block=128, decided=lambda m: True)
+    full = measure_level(er16k, RunConfig(), 'reduced', block=128, decided=lambda m: False)
+    assert 0.5 * F.MIN_WALL_S <= clear.wall_s < F.MIN_WALL_S <= full.wall_s
+    assert clear.sim_s < full.sim_s and not clear.error
+
+
+def test_the_choice_stops_a_measurement_only_where_it_cannot_change(er16k):
+    seen = {}
+
+    def measure(spec, config, fidelity, *, block, decided=None):
+        rates = {r: decided(LevelRate(fidelity, 'x', sim_s=1.0, wall_s=1.0 / r, cpu_s=1.0 / r))
+                 for r in (0.9, 1.3, 1.5, 1.7, 2.0)}
+        seen.setdefault(fidelity, rates)
+        return LevelRate(fidelity, 'x', sim_s=1.0, wall_s=0.5, cpu_s=0.5)
+
+    choose_fidelity(er16k, RunConfig(), cores=2, measure=measure)
+    # The requirement is HEADROOM = 1.5 on a free core with nothing beside the simulator.
+    assert seen['full'] == {0.9: True, 1.3: False, 1.5: False, 1.7: False, 2.0: True}

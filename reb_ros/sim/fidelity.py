@@ -51,6 +51,13 @@ MAX_WALL_S = 0.6
 #: A level within this fraction of its requirement is measured once more and the two
 #: measurements pooled: the choice near the threshold rests on twice the simulated time.
 BORDERLINE = 0.1
+#: A level further than this fraction from its requirement after CLEAR_CALLS timed calls
+#: (and half of MIN_WALL_S) is decided there: 2.5 times the +-10 % block-to-block scatter,
+#: so the rest of the measurement could not change the choice. It halves the measurement of
+#: a level far from the line (the ER16K's full model at 1.0x against 1.5x needed, its reduced
+#: one at 3x).
+CLEAR_MARGIN = 0.25
+CLEAR_CALLS = 2
 
 
 @dataclass(frozen=True)
@@ -103,15 +110,17 @@ class LevelRate:
 
 
 def measure_level(spec: BearingSpec, config: RunConfig, fidelity: str, *,
-                  block: int = 256) -> LevelRate:
+                  block: int = 256,
+                  decided: Optional[Callable[[LevelRate], bool]] = None) -> LevelRate:
     """
     Measure one fidelity's speed on this machine, the kernel load excluded.
 
     Builds a simulator of the level, loads its kernels (``advance(2)``: compiled, or loaded
     from numba's cache), runs :data:`PROBE_SAMPLES` samples untimed, then timed calls of up to
     ``block`` samples (the runner's) until :data:`MIN_BLOCKS` and :data:`MIN_WALL_S` are both
-    reached or :data:`MAX_WALL_S` is. A level whose integration fails is returned with its
-    ``error``.
+    reached or :data:`MAX_WALL_S` is, or earlier, after :data:`CLEAR_CALLS` calls and half
+    of :data:`MIN_WALL_S`, once ``decided`` says the measurement so far settles the choice.
+    A level whose integration fails is returned with its ``error``.
     """
     sim = Simulator(spec, replace(config, fidelity=fidelity))
     wall = cpu = 0.0
@@ -131,6 +140,10 @@ def measure_level(spec: BearingSpec, config: RunConfig, fidelity: str, *,
             wall += time.perf_counter() - w0
             done += chunk
             calls += 1
+            if (decided is not None and calls >= CLEAR_CALLS and wall >= 0.5 * MIN_WALL_S
+                    and decided(LevelRate(fidelity, sim.method, done * sim.sample_dt, wall,
+                                          cpu))):
+                break
     except RebError as exc:
         return LevelRate(fidelity, sim.method, done * sim.sample_dt, wall, cpu,
                          error=' '.join(str(exc).split()))
@@ -311,7 +324,8 @@ class FidelityChoice:
         return f'it reaches {m.cpu_rtf:.2f}x real time per CPU s, below the {required:.2f}x needed'
 
 
-#: ``measure(spec, config, fidelity, block=...)``: how :func:`choose_fidelity` measures a level.
+#: ``measure(spec, config, fidelity, block=..., decided=...)``: how :func:`choose_fidelity`
+#: measures a level.
 Measure = Callable[..., LevelRate]
 
 
@@ -322,7 +336,8 @@ def choose_fidelity(spec: BearingSpec, config: RunConfig, *, overhead_cpu: float
     Return the most faithful fidelity that keeps real time, with the measurements and why.
 
     Levels are measured most faithful first (``measure``, default :func:`measure_level`, in
-    blocks of ``block`` samples: the runner's; a level within :data:`BORDERLINE` of its
+    blocks of ``block`` samples: the runner's; stopped early when clearly beyond
+    :data:`CLEAR_MARGIN` of its requirement; a level within :data:`BORDERLINE` of its
     requirement twice, pooled);
     the first whose real-time factor per CPU second reaches :func:`required_rtf` (from its
     own measured share of a core, ``cores`` (default :func:`usable_cores`) and
@@ -345,8 +360,12 @@ def choose_fidelity(spec: BearingSpec, config: RunConfig, *, overhead_cpu: float
     levels: list[LevelRate] = []
     required: dict[str, float] = {}
     chosen = None
+    def decided(m: LevelRate) -> bool:
+        need = required_rtf(m.share, cores, overhead_cpu, headroom)
+        return not math.isfinite(need) or abs(m.cpu_rtf / need - 1.0) > CLEAR_MARGIN
+
     for level in available:
-        m = measure(spec, config, level, block=block)
+        m = measure(spec, config, level, block=block, decided=decided)
         need = required_rtf(m.share, cores, overhead_cpu, headroom)
         if not m.error and abs(m.cpu_rtf / need - 1.0) < BORDERLINE:
             m = m.pooled(measure(spec, config, level, block=block))

@@ -483,7 +483,7 @@ def _fake_auto(monkeypatch, speeds):
     seen = {}
     real = F.choose_fidelity
 
-    def measure(spec, config, fidelity, *, block):
+    def measure(spec, config, fidelity, *, block, decided=None):
         return F.LevelRate(fidelity, 'x', sim_s=1.0, wall_s=1.0 / speeds[fidelity],
                            cpu_s=1.0 / speeds[fidelity])
 
