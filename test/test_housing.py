@@ -227,13 +227,14 @@ def pedestal_modes(sim):
     return np.sqrt(w2) / (2 * math.pi)
 
 
-def psd_mode(x, f_expected, fs=RATE):
+def psd_mode(x, f_expected, fs=RATE, half_width=0.15):
     """
-    The PSD around f_expected: its maximum's and its centroid's frequency (Hz) within +-15 %,
-    and the band's maximum over the median of the flanks (0.7-0.8 and 1.2-1.3 f_expected).
+    The PSD around f_expected: its maximum's and its centroid's frequency (Hz) within
+    +-half_width, and the band's maximum over the median of the flanks (0.7-0.8 and 1.2-1.3
+    f_expected).
     """
     f, p = welch(x, fs=fs, nperseg=2048)
-    sel = (f > 0.85 * f_expected) & (f < 1.15 * f_expected)
+    sel = (f > (1.0 - half_width) * f_expected) & (f < (1.0 + half_width) * f_expected)
     flanks = ((f > 0.7 * f_expected) & (f < 0.8 * f_expected)) | (
         (f > 1.2 * f_expected) & (f < 1.3 * f_expected))
     centroid = float((f[sel] * p[sel]).sum() / p[sel].sum())
@@ -462,6 +463,10 @@ def test_pedestal_modes_show_in_the_housing_psd(spall):
               f'{prominence:.1f} x its flanks')
         assert abs(centroid / f_k - 1) < 0.05 and prominence > 3.0, (f_k, centroid, prominence)
         if k == 0:
+            # The maximum within +-8 %: in 1 of 6 starts perturbed by 1e-12 an intermittent
+            # response at 1855-1880 Hz (-15 %) in half of the record topped the +-15 % band,
+            # while the mode stood at 2180-2190 Hz in all six (measured 2026-12-24).
+            peak, _, _ = psd_mode(acc, f_k, half_width=0.08)
             assert abs(peak / f_k - 1) < 0.02, (f_k, peak)
 
 

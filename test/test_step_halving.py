@@ -47,11 +47,13 @@ def test_a_block_that_blows_up_is_rerun_at_a_lower_step():
     assert sim.n_sub == 2 * sim.step_divisor and sim.step_divisor <= 8
     assert np.all(np.isfinite(acc))
     # The rescued run carries the same vibration as one at the default step (the model is
-    # chaotic: compared by RMS over the last 0.25 s, after the start transient).
+    # chaotic: compared by the radial RMS over the last 0.25 s). The horizontal RMS alone
+    # still grows through the first second and scatters by +-10 % between starts perturbed
+    # by 1e-12 (0.134-0.165 m/s^2, measured 2026-12-24); the radial one by +-5 %.
     ref = run(Simulator(load_spec('er16k'), RunConfig()), 20)
     tail = slice(-2560, None)
     rms, ref_rms = acc[tail].std(axis=0), ref[tail].std(axis=0)
-    np.testing.assert_allclose(rms[:2], ref_rms[:2], rtol=0.25)
+    assert np.hypot(*rms[:2]) == pytest.approx(np.hypot(*ref_rms[:2]), rel=0.25)
 
 
 def test_without_halvings_the_first_blow_up_is_reported():
