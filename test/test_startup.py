@@ -70,3 +70,22 @@ def test_the_verb_list_comes_from_the_sources():
     assert listed == loaded
     for verb in VERBS:
         assert verb in listed
+
+
+def test_a_start_loads_no_scipy_solver():
+    # scipy.optimize, .special and .spatial took 0.4-0.6 s of every start; the model's own
+    # solvers (reb_ros/model/solve.py) replace them on the path to the first sample (numba
+    # imports the bare scipy package to check its version, and scipy.linalg.cython_blas for
+    # its BLAS when it loads the first kernel: 0.18 s).
+    code = ('import json, sys\n'
+            'from reb_ros.sim.simulator import RunConfig, Simulator, constant\n'
+            'from reb_ros.spec import load_spec\n'
+            'for name, fidelity, axial in (("er16k", "full", 0), ("er16k", "reduced", 0),'
+            ' ("nj305", "full", 0), ("qj205", "full", 0), ("skf7205", "full", 1600)):\n'
+            '    load = constant([0, -1600, axial, 0, 0, 0], 6)\n'
+            '    Simulator(load_spec(name), RunConfig(fidelity=fidelity, load=load)).advance(2)\n'
+            'print(json.dumps([m for m in ("scipy.optimize", "scipy.special", "scipy.spatial")'
+            ' if m in sys.modules]))')
+    out = subprocess.run([sys.executable, '-c', code], capture_output=True, text=True,
+                         env=os.environ, check=True)
+    assert json.loads(out.stdout.splitlines()[-1]) == []

@@ -20,10 +20,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 import math
 
-from scipy.optimize import brentq
-from scipy.special import ellipe, ellipk
-
 from ..errors import ModelError
+from .solve import bisect, ellipke
 
 
 @dataclass(frozen=True)
@@ -64,10 +62,10 @@ def ellipticity(r_x: float, r_y: float) -> float:
         return 1.0
 
     def residual(m: float) -> float:
-        k, e = ellipk(m), ellipe(m)
+        k, e = ellipke(m)
         return (e / (1.0 - m) - k) / (k - e) - ratio
 
-    m = brentq(residual, 1e-12, 1.0 - 1e-15, xtol=1e-15, rtol=1e-14, maxiter=500)
+    m = bisect(residual, 1e-12, 1.0 - 1e-15, xtol=1e-15, rtol=1e-14)
     return 1.0 / math.sqrt(1.0 - m)
 
 
@@ -87,7 +85,7 @@ def point_contact(rho_x1: float, rho_y1: float, rho_x2: float, rho_y2: float,
     small, large = min(r_x, r_y), max(r_x, r_y)
     kappa = ellipticity(small, large)
     m = 1.0 - 1.0 / (kappa * kappa)
-    kk, ee = float(ellipk(m)), float(ellipe(m))
+    kk, ee = ellipke(m)
     r_eff = 1.0 / (inv_rx + inv_ry)
     k_n = math.pi * kappa * e_modulus * math.sqrt(2.0 * ee * r_eff / (9.0 * kk ** 3))
     # Semi-axes (Hamrock & Brewe): a = (6 kappa^2 E Q R / (pi E'))^(1/3), b = a / kappa.

@@ -15,7 +15,6 @@ import math
 from typing import Sequence
 
 import numpy as np
-from scipy.optimize import root
 
 from ..errors import ModelError
 from ..kernels import layout as L
@@ -23,6 +22,7 @@ from .build import Model
 from .defect import Defect
 from .housing import core_bodies, static_offsets, with_housing
 from .operating import check_start
+from .solve import root
 from .start import load_line_azimuth, start_azimuth
 
 
@@ -120,7 +120,7 @@ def static_displacement(model: Model, force: np.ndarray, psi: np.ndarray,
     fdir = force / np.linalg.norm(force)
     best = None
     for guess in (1.0, 3.0, 0.3, 10.0):
-        sol = root(residual, guess * fdir, method='hybr', options={'xtol': 1e-13})
+        sol = root(residual, guess * fdir, xtol=1e-13)
         if sol.success and np.max(np.abs(residual(sol.x))) < 1e-9:
             best = sol.x * scale
             break
@@ -179,8 +179,7 @@ def static_pose(model: Model, force: np.ndarray, moment: np.ndarray, psi: np.nda
     fdir = force / max(np.linalg.norm(force), 1e-300)
     mdir = moment[:2] / max(np.linalg.norm(moment[:2]), 1e-300)
     for guess in (1.0, 3.0, 0.3, 10.0):
-        sol = root(residual, np.concatenate([guess * fdir, guess * mdir]), method='hybr',
-                   options={'xtol': 1e-13})
+        sol = root(residual, np.concatenate([guess * fdir, guess * mdir]), xtol=1e-13)
         if np.all(np.isfinite(sol.x)) and np.max(np.abs(residual(sol.x))) < 1e-9:
             return sol.x[:3] * s_u, sol.x[3:] * s_t
     raise ModelError(f'The static load distribution for the force {force.tolist()} N and the '
@@ -484,7 +483,7 @@ def solve_arches(model: Model, y: np.ndarray, force: np.ndarray, psi: np.ndarray
     for guess in (30.0, 100.0, 10.0, 300.0):
         x0 = np.zeros(3 + 2 * z)
         x0[:3] = guess * fdir
-        sol = root(residual, x0, method='hybr', options={'xtol': 1e-12})
+        sol = root(residual, x0, xtol=1e-12)
         res = np.max(np.abs(residual(sol.x))) if np.all(np.isfinite(sol.x)) else np.inf
         if res < best_res:
             best, best_res = sol.x, res
@@ -613,7 +612,7 @@ def _refine(model: Model, run, y: np.ndarray, force: np.ndarray, moment: np.ndar
 
     x = np.zeros(n_x + (2 if moment is not None else 0))
     for _ in range(3):               # hybr restarted where a contact opening stalled it
-        sol = root(residual, x, method='hybr', options={'xtol': 1e-12})
+        sol = root(residual, x, xtol=1e-12)
         if not np.all(np.isfinite(sol.x)):
             return None
         x = sol.x

@@ -29,10 +29,10 @@ import math
 from typing import Sequence
 
 import numpy as np
-from scipy.spatial.transform import Rotation
 
 from ..errors import ModelError
 from ..kernels import layout as L
+from ..kernels.bodies import quat_to_rot
 from ..spec.kinematics import fault_frequencies, free_contact_angle
 from ..spec.schema import BearingSpec
 from .build import Model, build
@@ -124,14 +124,16 @@ def contact_angles(model: Model, y: np.ndarray) -> ContactAngles:
     load = np.zeros((n_race, z))
     window = np.zeros((n_race, z, 2))
     edge = np.zeros((n_race, z, 2), dtype=bool)
+    frame = np.empty((1, 3, 3))
+    y = np.ascontiguousarray(y, dtype=float)
     for j in range(z):
         ob = (L.B_BALL0 + j) * L.NB
         ball = y[ob + L.S_R:ob + L.S_R + 3]
         for c in range(n_race):
             row = rt[(j // z_row) * n_race + c]
             ring = int(row[L.RT_RING]) * L.NB
-            w, x, yq, zq = y[ring + L.S_Q:ring + L.S_Q + 4]
-            rot = Rotation.from_quat([x, yq, zq, w]).as_matrix()
+            quat_to_rot(y, ring + L.S_Q, frame, 0)
+            rot = frame[0]
             local = rot.T @ (ball - y[ring + L.S_R:ring + L.S_R + 3])
             d_rho = math.hypot(local[0], local[1]) - row[L.RT_RC]
             d_z = local[2] - row[L.RT_ZC]

@@ -36,6 +36,7 @@ from ..kernels import layout as L
 from ..kernels import roller as R
 from ..spec.schema import BearingSpec
 from . import hertz
+from .solve import root
 
 E_PALMGREN = hertz.effective_modulus(207e9, 0.3, 207e9, 0.3)
 LOG_CROWN_K = 0.99        # shape factor of the logarithmic crown (finite drop at the ends)
@@ -270,8 +271,6 @@ def roller_initial_state(model, force: np.ndarray, omega: float, load_azimuth: f
     Unloaded rollers are held at their place by a weak spring (pass 1), which pass 2 removes
     from the rollers that carry load on both raceways.
     """
-    from scipy.optimize import root
-
     from ..kernels.state import Commands, scratch
     from ..kernels.stepper import evaluate
 
@@ -413,9 +412,12 @@ def roller_initial_state(model, force: np.ndarray, omega: float, load_azimuth: f
             residual(x)                        # diag of the last solution
             loaded = (diag[6 * z:7 * z] > 0.0) & (diag[7 * z:8 * z] > 0.0)
             k_reg[loaded] = factor * k_full
-        sol = root(residual, x, method='hybr', options={'xtol': 1e-13})
+        sol = root(residual, x, xtol=1e-13)
         if np.max(np.abs(residual(sol.x))) > 1e-6:
-            sol = root(residual, sol.x, method='lm', options={'xtol': 1e-15, 'ftol': 1e-15})
+            from scipy.optimize import root as scipy_root
+
+            sol = scipy_root(residual, sol.x, method='lm',
+                             options={'xtol': 1e-15, 'ftol': 1e-15})
         # 1e-6 of the load: far below the loads the dynamic run resolves.
         if not np.all(np.isfinite(sol.x)) or np.max(np.abs(residual(sol.x))) > 1e-6:
             break                              # keep the previous pass (or the nominal start)

@@ -33,11 +33,10 @@ from dataclasses import dataclass
 import math
 
 import numpy as np
-from scipy.optimize import nnls
-
 from ..errors import ModelError
 from ..kernels.filters import sos_cascade
 from ..kernels.noise import ar1_bank
+from ..model.solve import nnls
 from ..spec.schema import Accelerometer
 
 #: Octave-spaced corners of the 1/f noise's AR(1) processes start this far below the
@@ -109,7 +108,7 @@ def flicker_bank(density: float, corner: float, f_low: float,
     target = density ** 2 * corner / grid
     relative = basis / target[:, None]
     norms = np.linalg.norm(relative, axis=0)                       # columns to unit norm
-    weights, _ = nnls(relative / norms, np.ones(grid.size), maxiter=50 * rho.size)
+    weights = nnls(relative / norms, np.ones(grid.size), maxiter=50 * rho.size)
     return rho, np.sqrt(weights / norms)
 
 

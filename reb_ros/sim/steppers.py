@@ -46,6 +46,7 @@ from ..kernels.stepper import (
 )
 from ..model.build import Model, coupling_frequencies
 from ..model.housing import housing_modes
+from ..model.solve import root
 from ..spec.schema import BearingSpec
 
 # RK4 is stable for an undamped oscillator while omega h < 2 sqrt(2) = 2.83; the margin covers
@@ -532,8 +533,6 @@ class ReducedStepper(Stepper):
 
     def _balanced(self, y: np.ndarray) -> np.ndarray:
         """y with the rings' translations at rest where their forces balance (or y)."""
-        from scipy.optimize import root
-
         rpar = self.arrays.rpar
         slots = [L.R_IN + k for k in range(3)]
         masses = [rpar[L.RP_MI]] * 3
@@ -556,7 +555,7 @@ class ReducedStepper(Stepper):
 
         start = y[slots] / scale
         base = np.max(np.abs(residual(start)))
-        sol = root(residual, start, method='hybr', options={'xtol': 1e-13})
+        sol = root(residual, start, xtol=1e-13)
         if not (np.all(np.isfinite(sol.x)) and np.max(np.abs(residual(sol.x))) < base):
             return y
         out = y.copy()
