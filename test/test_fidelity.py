@@ -207,10 +207,12 @@ def test_the_choice_stops_a_measurement_only_where_it_cannot_change(er16k):
 
     def measure(spec, config, fidelity, *, block, decided=None):
         rates = {r: decided(LevelRate(fidelity, 'x', sim_s=1.0, wall_s=1.0 / r, cpu_s=1.0 / r))
-                 for r in (0.9, 1.3, 1.5, 1.7, 2.0)}
+                 for r in (0.9, 1.15, 1.25, 1.5, 1.75, 1.85)}
         seen.setdefault(fidelity, rates)
         return LevelRate(fidelity, 'x', sim_s=1.0, wall_s=0.5, cpu_s=0.5)
 
     choose_fidelity(er16k, RunConfig(), cores=2, measure=measure)
     # The requirement is HEADROOM = 1.5 on a free core with nothing beside the simulator.
-    assert seen['full'] == {0.9: True, 1.3: False, 1.5: False, 1.7: False, 2.0: True}
+    # Decided beyond CLEAR_MARGIN (20 %) of it only.
+    assert seen['full'] == {0.9: True, 1.15: True, 1.25: False, 1.5: False, 1.75: False,
+                            1.85: True}

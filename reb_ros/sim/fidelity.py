@@ -52,11 +52,11 @@ MAX_WALL_S = 0.6
 #: measurements pooled: the choice near the threshold rests on twice the simulated time.
 BORDERLINE = 0.1
 #: A level further than this fraction from its requirement after CLEAR_CALLS timed calls
-#: (and half of MIN_WALL_S) is decided there: 2.5 times the +-10 % block-to-block scatter,
-#: so the rest of the measurement could not change the choice. It halves the measurement of
-#: a level far from the line (the ER16K's full model at 1.0x against 1.5x needed, its reduced
-#: one at 3x).
-CLEAR_MARGIN = 0.25
+#: (and half of MIN_WALL_S, about five 25 ms blocks) is decided there: twice BORDERLINE, and
+#: about four times the scatter of a five-block mean (+-10 % per block), so the rest of the
+#: measurement could not change the choice. It halves the measurement of a level far from the
+#: line (the ER16K's full model at 1.0-1.2x against 1.5x needed, its reduced one at 3-4x).
+CLEAR_MARGIN = 2 * BORDERLINE
 CLEAR_CALLS = 2
 
 
