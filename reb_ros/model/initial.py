@@ -214,8 +214,9 @@ def _bearing_state(model: Model, force: np.ndarray, omega: float,
 
     Ball 0 sits at azimuth ``load_azimuth``; by default on the line of action of the radial
     part of ``force`` (or -y), turned by part of the ball pitch where a ball would start on one
-    of ``defects`` (:func:`reb_ros.model.start.start_azimuth`). Cage and balls get the no-slip kinematic
-    velocities of the model's own geometry (paper eq. 13 with d_pitch from the raceways).
+    of ``defects`` (:func:`reb_ros.model.start.start_azimuth`). Cage and balls get the no-slip
+    kinematic velocities of the model's own geometry (paper eq. 13 with d_pitch from the
+    raceways).
     ``moment`` (N m, 3) on the inner ring: with it, or with more than one row, the inner
     ring's tilt is solved too (:func:`static_pose`); the balls of every row sit at the same
     azimuths (ball k of each row at psi_k).
@@ -489,7 +490,7 @@ def solve_arches(model: Model, y: np.ndarray, force: np.ndarray, psi: np.ndarray
             best, best_res = sol.x, res
         if res < 1e-9:
             break
-    # hybr may stall a little short on the kinks of the contact law (contacts opening):
+    # The solve may stall a little short on the kinks of the contact law (contacts opening):
     # 1e-5 of the load is kept, refine_static then polishes the loaded balls.
     if best_res < 1e-5:
         out = state(best)
@@ -541,7 +542,7 @@ def refine_static(model: Model, y: np.ndarray, force: np.ndarray,
 REFINE_PASSES = 4
 #: The largest residual force (relative to the load) a solve of :func:`refine_static` may
 #: leave: the first pass; the passes that add balls, where a ball that only just touches a
-#: race stalls hybr on its flat Hertz law (SKF 7205, 2000 N radial, 300 N axial: 5.7e-6, a
+#: race stalls the solve on its flat Hertz law (SKF 7205, 2000 N radial, 300 N axial: 5.7e-6, a
 #: force of 0.011 N on a 2.0 g ball, against the 1.7 kN of the unsolved start).
 REFINE_TOL = 1e-6
 REFINE_TOL_ADDED = 1e-4
@@ -611,7 +612,7 @@ def _refine(model: Model, run, y: np.ndarray, force: np.ndarray, moment: np.ndar
         return np.asarray(r) / f_scale
 
     x = np.zeros(n_x + (2 if moment is not None else 0))
-    for _ in range(3):               # hybr restarted where a contact opening stalled it
+    for _ in range(3):               # restarted where a contact opening stalled the solve
         sol = root(residual, x, xtol=1e-12)
         if not np.all(np.isfinite(sol.x)):
             return None
