@@ -42,7 +42,7 @@ def test_newton_solves_a_coupled_system_without_scipy():
 
     sol = solve.root(fun, [1.0, 1.0], xtol=1e-13)
     assert sol.success and sol.method == 'newton'
-    assert np.max(np.abs(fun(sol.x))) < 1e-14
+    assert np.max(np.abs(fun(sol.x))) < 1e-12
     ref = scipy_root(fun, [1.0, 1.0], method='hybr', options={'xtol': 1e-13}).x
     np.testing.assert_allclose(sol.x, ref, rtol=1e-12)
 

@@ -105,10 +105,13 @@ def test_a_tilting_single_row_starts_at_its_equilibrium():
 
 
 def test_the_issue_case_runs_past_its_old_failure():
-    # It stopped at t = 31 us with 'the inner ring (component 0) became non-finite'.
+    # It stopped at t = 31 us with 'the inner ring (component 0) became non-finite'. Run
+    # 12.5 ms, 400 times as long. When the default step blows up on it (then rerun at half
+    # the step) and when the ring, which cannot carry this load, walks apart are chaotic
+    # times: 0.4 ms and 67 ms, or 13.7 ms and 19.7 ms, for two starts 3e-12 apart.
     sim = start_7205(300)
-    acc = run(sim, 4)
-    assert np.all(np.isfinite(acc)) and sim.lowered_steps
+    acc = run(sim, 2, block=64)
+    assert np.all(np.isfinite(acc)) and sim.status == 'running'
 
 
 @pytest.mark.parametrize('value', [-1, 11, 1.5, True])

@@ -19,7 +19,7 @@ import numpy as np
 
 #: Relative step of the forward-difference Jacobian: sqrt of the double precision epsilon.
 FD_STEP = math.sqrt(np.finfo(float).eps)
-NEWTON_MAXITER = 60
+NEWTON_MAXITER = 200
 #: Backtracking: the step is halved until the residual norm falls by this fraction of it.
 ARMIJO = 1e-4
 MIN_DAMPING = 1e-10
@@ -109,27 +109,35 @@ def _jacobian(fun, x: np.ndarray, f: np.ndarray) -> np.ndarray:
 
 def newton(fun: Callable[[np.ndarray], np.ndarray], x0, xtol: float) -> RootResult:
     """
-    Damped Newton iteration for fun(x) = 0 (square system), forward-difference Jacobian.
+    Damped quasi-Newton iteration for fun(x) = 0 (square system).
 
-    Each step solves J dx = -f and is halved until |f| falls by ARMIJO of the step's share
+    The Jacobian is taken by forward differences and then carried by Broyden's update
     (Dennis & Schnabel, Numerical Methods for Unconstrained Optimization and Nonlinear
-    Equations, alg. 6.3.5, on |f|). Converged, as MINPACK's hybr, when a step, taken or
-    tried, is at most xtol of |x| (the callers check the residual they need); not converged
-    when no step down to MIN_DAMPING of Newton's lowers |f|, or after NEWTON_MAXITER steps.
+    Equations, 1983, alg. 8.1.1) from step to step, as MINPACK's hybr does; it is taken anew
+    where a step lowered |f| by less than half, or where no step along the carried one
+    lowers it. Each step solves J dx = -f and is halved until |f| falls by ARMIJO of the
+    step's share (ibid., alg. 6.3.5, on |f|). Converged, as hybr, when a step, taken or tried
+    on a fresh Jacobian, is at most xtol of |x| (the callers check the residual they need);
+    not converged when no step down to MIN_DAMPING of Newton's lowers |f|, or after
+    NEWTON_MAXITER steps.
     """
     x = np.array(x0, dtype=float)
     f = np.asarray(fun(x), dtype=float)
     nfev = 1
+    jac: np.ndarray | None = None
+    fresh = False
     for it in range(NEWTON_MAXITER):
         if not np.all(np.isfinite(f)):
             break
         norm_f = float(np.linalg.norm(f))
         if norm_f == 0.0:
             return RootResult(x, True, nfev, 'newton')
-        jac = _jacobian(fun, x, f)
-        nfev += x.size
-        if it == 0 and not np.any(jac):
-            return RootResult(x, False, nfev, 'newton', flat=True)
+        if jac is None:
+            jac = _jacobian(fun, x, f)
+            nfev += x.size
+            fresh = True
+            if it == 0 and not np.any(jac):
+                return RootResult(x, False, nfev, 'newton', flat=True)
         try:
             dx = np.linalg.solve(jac, -f)
         except np.linalg.LinAlgError:
@@ -137,23 +145,32 @@ def newton(fun: Callable[[np.ndarray], np.ndarray], x0, xtol: float) -> RootResu
         if not np.all(np.isfinite(dx)):
             break
         tol = xtol * max(float(np.linalg.norm(x)), xtol)
+        size = float(np.linalg.norm(dx))
         t = 1.0
-        while True:
-            if t * float(np.linalg.norm(dx)) <= tol:
-                # The step has shrunk to xtol of |x| without lowering |f| (at its round-off
-                # near a root): MINPACK's success rule, as its trust region does.
-                return RootResult(x, True, nfev, 'newton')
+        accepted = False
+        while t * size > tol and t >= MIN_DAMPING:
             trial = x + t * dx
             f_trial = np.asarray(fun(trial), dtype=float)
             nfev += 1
             if (np.all(np.isfinite(f_trial))
                     and np.linalg.norm(f_trial) <= (1.0 - ARMIJO * t) * norm_f):
+                accepted = True
                 break
             t *= 0.5
-            if t < MIN_DAMPING:
-                return RootResult(x, False, nfev, 'newton')
+        if not accepted:
+            if not fresh:
+                jac = None                   # the carried Jacobian's direction: take it anew
+                continue
+            # The step has shrunk to xtol of |x| without lowering |f| (at its round-off near
+            # a root): hybr's success rule, as its trust region does; or no step lowers |f|.
+            return RootResult(x, t * size <= tol, nfev, 'newton')
+        step = trial - x
+        jac = jac + np.outer(f_trial - f - jac @ step, step) / float(step @ step)
+        fresh = False
+        if np.linalg.norm(f_trial) > 0.5 * norm_f:
+            jac = None                       # slow progress: a fresh Jacobian next
         x, f = trial, f_trial
-        if t * float(np.linalg.norm(dx)) <= tol:
+        if t * size <= tol:
             return RootResult(x, True, nfev, 'newton')
     return RootResult(x, False, nfev, 'newton')
 
