@@ -148,6 +148,24 @@ def tilting(model: Model, force: np.ndarray, u: np.ndarray, psi: np.ndarray,
     return float(np.linalg.norm(m)) > 1e-9 * scale
 
 
+def static_ring(model: Model, force: np.ndarray, moment: np.ndarray, psi: np.ndarray,
+                u_outer: np.ndarray) -> tuple[np.ndarray, np.ndarray | None]:
+    """
+    The inner ring's static translation (m) and tilt (rad about x and y, None: level).
+
+    The tilt is solved (:func:`static_pose`) for several rows, an applied moment, or a single
+    row that the level solution leaves with a tilting moment (:func:`tilting`); otherwise
+    the ring stays level (:func:`static_displacement`). The start and the operating angles
+    (:mod:`reb_ros.model.operating`) both take the ring from here.
+    """
+    if model.n_row > 1 or np.any(moment[:2]):
+        return static_pose(model, force, moment, psi, u_outer)
+    u = static_displacement(model, force, psi, u_outer)
+    if tilting(model, force, u, psi, u_outer):
+        return static_pose(model, force, moment, psi, u_outer)
+    return u, None
+
+
 def static_pose(model: Model, force: np.ndarray, moment: np.ndarray, psi: np.ndarray,
                 u_outer: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
     """
@@ -242,13 +260,9 @@ def _bearing_state(model: Model, force: np.ndarray, omega: float,
     if model.n_race == 2:
         if not static:
             u = np.zeros(3)
-        elif tilted:
-            u, tilt = static_pose(model, total, moment, psi, u_outer)
         else:
-            u = static_displacement(model, total, psi, u_outer)
-            if tilting(model, total, u, psi, u_outer):
-                tilted = True
-                u, tilt = static_pose(model, total, moment, psi, u_outer)
+            u, tilt = static_ring(model, total, moment, psi, u_outer)
+            tilted = tilt is not None
         q, unit, delta, ci, co = _ball_loads(model, u, psi, u_outer, tilt)
         # Split the approach between the two contacts so both carry the same load.
         d_out = np.where(delta > 0.0, (q / par[L.P_KO]) ** (2.0 / 3.0), 0.5 * delta)

@@ -256,25 +256,19 @@ def _centre_line(model: Model, force: np.ndarray,
 
     The solution of the static start before its refinement (:mod:`reb_ros.model.initial`:
     Harris & Kotzalas' ball loads along the lines through the two groove centres, the inner
-    ring's weight added as the run adds it, the ring tilted where the start tilts it:
-    ``initial.tilting``), without the kernels, so that a tool that only
+    ring's weight added as the run adds it, the ring posed as the start poses it:
+    ``initial.static_ring``), without the kernels, so that a tool that only
     wants frequencies (the monitor, ``reb frequencies``) compiles nothing. The refinement
     moves the loads by a few per cent and the angles far less.
     """
-    from .initial import groove_centres, static_displacement, static_pose, tilting
+    from .initial import groove_centres, static_ring
     from .start import load_line_azimuth
 
     par = model.par
     total = force + np.array([0.0, -model.mass[L.B_IN] * par[L.P_G], 0.0])
     z_row = model.z // model.n_row
     psi = load_line_azimuth(total) + 2.0 * math.pi * (np.arange(model.z) % z_row) / z_row
-    tilt = None
-    if model.n_row > 1 or np.any(moment[:2]):
-        u, tilt = static_pose(model, total, moment, psi)
-    else:
-        u = static_displacement(model, total, psi)
-        if tilting(model, total, u, psi, np.zeros(3)):      # as the start: a tilting row
-            u, tilt = static_pose(model, total, moment, psi)
+    u, tilt = static_ring(model, total, moment, psi, np.zeros(3))
     ci, co = groove_centres(model, u, psi, None, tilt)
     sep = ci - co
     dist = np.linalg.norm(sep, axis=1)
